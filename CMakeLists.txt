@@ -42,6 +42,12 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+# The C ABI shared library and the Blender addon zip (their own CMakeLists).
+foreach(part plugin addon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
 if(IBL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
