@@ -1,21 +1,16 @@
 // `ibl prefilter MAP -o DIR`: the diffuse map, Phong maps and a manifest.
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <cstdlib>
 #include <memory>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/prefilter.h"
+#include "ibl/prefilter_set.h"
 #include "map_options.h"
 #include "progress_bar.h"
-
-namespace fs = std::filesystem;
 
 namespace ibl_cli {
 
@@ -55,31 +50,15 @@ std::vector<ibl::Lobe> parse_lobes(const std::string& list) {
   return lobes;
 }
 
-nlohmann::json report_json(const ibl::PrefilteredMap& pm, const std::string& file) {
-  const ibl::AccuracyReport& r = pm.report;
-  nlohmann::json j;
-  j["file"] = file;
-  j["lobe"] = pm.lobe.name();
-  j["kind"] = pm.lobe.kind == ibl::Lobe::Kind::kDiffuse ? "diffuse"
-              : pm.lobe.kind == ibl::Lobe::Kind::kMirror ? "mirror" : "phong";
-  if (pm.lobe.kind == ibl::Lobe::Kind::kPhong) j["exponent"] = pm.lobe.exponent;
-  j["width"] = r.width;
-  j["height"] = r.height;
-  j["method"] = ibl::method_name(r.method);
-  j["detail"] = r.detail;
-  if (!r.reason.empty()) j["reason"] = r.reason;
-  j["source_width"] = r.source_width;
-  if (r.spots) j["spots"] = r.spots;
-  if (r.samples) j["samples"] = r.samples;
-  if (r.sh_bands) j["sh_bands"] = r.sh_bands;
-  j["peak_luminance"] = r.peak;
-  j["expected_max_error"] = r.expected_error;
-  if (r.verified) {
-    j["measured"] = {{"probes", r.probes}, {"mean_error", r.measured_mean},
-                     {"max_error", r.measured_max}, {"seconds", r.verify_seconds}};
+// The library says "ask to overwrite"; on the command line, the way to ask is --force.
+template <class F>
+void with_force_hint(F&& f) {
+  try {
+    f();
+  } catch (const ibl::Error& e) {
+    if (e.code() != ibl::ErrorCode::kFileExists) throw;
+    throw ibl::Error(e.code(), std::string(e.what()) + " (use --force to replace)");
   }
-  j["seconds"] = r.seconds;
-  return j;
 }
 
 void run_prefilter(PrefilterArgs& a) {
@@ -89,76 +68,46 @@ void run_prefilter(PrefilterArgs& a) {
   a.settings.verify = !a.no_verify;
   const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
 
-  std::error_code ec;
-  fs::create_directories(a.output, ec);
-  if (ec) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot create '" + a.output + "': " + ec.message());
-  const fs::path dir(a.output);
   // Refuse before any work if an output would be replaced.
-  std::vector<std::string> files;
-  for (const ibl::Lobe& l : lobes) files.push_back((dir / (l.name() + ".exr")).string());
-  const std::string manifest_path = (dir / "manifest.json").string();
-  if (!a.force) {
-    for (const std::string& f : files) {
-      if (fs::exists(f)) throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
-    }
-    if (fs::exists(manifest_path)) {
-      throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + manifest_path + "' exists (use --force to replace)");
-    }
-  }
+  with_force_hint([&] { ibl::check_prefilter_outputs(a.output, lobes, a.force); });
 
   const ibl::LoadedMap loaded = load_map_source(a.source, opt);
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const std::string hash = a.source == kBuiltinSky ? ibl::map_content_hash(loaded.map)
-                                                   : ibl::file_content_hash(a.source);
+  ibl::PrefilterSource source;
+  source.path = a.source;
+  source.hash = a.source == kBuiltinSky ? ibl::map_content_hash(loaded.map)
+                                        : ibl::file_content_hash(a.source);
+  source.width = loaded.map.width();
+  source.height = loaded.map.height();
   std::vector<ibl::PrefilteredMap> maps;
   {
     ProgressBar bar("prefilter");
     maps = ibl::prefilter(loaded.map, lobes, a.settings, bar.callback());
   }
 
-  ibl::SaveOptions save;
-  save.overwrite = a.force;
-  save.pixel_type = a.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
-  nlohmann::json manifest;
-  manifest["source"] = {{"path", a.source}, {"hash_fnv1a64", hash}, {"width", loaded.map.width()},
-                        {"height", loaded.map.height()}};
-  manifest["convention"] = ibl::convention_name(loaded.map.convention());
-  manifest["units"] = "radiance; diffuse stores E/pi (a white Lambertian surface's radiance)";
-  manifest["lobes"] = {
-      {"diffuse", "max(0, n.w) / pi around the normal n"},
-      {"phong", "(n+1)/(2 pi) max(0, r.w)^n around the reflection vector r"},
-      {"mirror", "the source map itself"}};
-  manifest["tolerance"] = a.settings.tolerance;
-  manifest["method_requested"] = a.method;
-  manifest["maps"] = nlohmann::json::array();
+  ibl::PrefilterSetOptions set;
+  set.overwrite = a.force;
+  set.pixel_type = a.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
+  set.tolerance = a.settings.tolerance;
+  set.method_requested = a.method;
+  with_force_hint([&] { ibl::write_prefilter_set(a.output, maps, source, loaded.map.convention(), set); });
+
   double total_seconds = 0;
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    ibl::save_envmap(files[i], maps[i].map, save);
-    manifest["maps"].push_back(report_json(maps[i], fs::path(files[i]).filename().string()));
-    total_seconds += maps[i].report.seconds;
-    const ibl::AccuracyReport& r = maps[i].report;
+  for (const ibl::PrefilteredMap& m : maps) {
+    const ibl::AccuracyReport& r = m.report;
+    total_seconds += r.seconds;
     if (r.verified) {
       std::printf("%-12s %4dx%-4d %-8s %.2f ms  error mean %.3f%% max %.3f%% of peak (expected <= %.3f%%)\n",
-                  maps[i].lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),
+                  m.lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),
                   r.seconds * 1e3, 100 * r.measured_mean, 100 * r.measured_max, 100 * r.expected_error);
     } else {
       std::printf("%-12s %4dx%-4d %-8s %.2f ms  (expected error <= %.3f%% of peak)\n",
-                  maps[i].lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),
+                  m.lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),
                   r.seconds * 1e3, 100 * r.expected_error);
     }
   }
-  manifest["seconds"] = total_seconds;
-  // The manifest last and atomically: its presence means every map is complete.
-  const std::string tmp = manifest_path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << manifest.dump(2) << "\n";
-    if (!f) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + tmp + "'");
-  }
-  fs::rename(tmp, manifest_path, ec);
-  if (ec) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + manifest_path + "'");
   std::printf("wrote %zu maps and %s in %.3f s (without the accuracy check)\n", maps.size(),
-              manifest_path.c_str(), total_seconds);
+              ibl::prefilter_manifest_path(a.output).c_str(), total_seconds);
 }
 
 }  // namespace
