@@ -1,0 +1,421 @@
+"""The addon's bpy-free modules in plain Python (no Blender): ctest label `addon`.
+
+    /usr/bin/python3 tests/addon/test_logic.py ADDON_DIR
+ADDON_DIR holds the prefiltered_ibl package (the source tree's addon/).
+"""
+import json
+import math
+import os
+import random
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+if len(sys.argv) > 1 and not sys.argv[1].startswith("-"):
+    sys.path.insert(0, os.path.abspath(sys.argv.pop(1)))
+else:
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "addon"))
+
+import prefiltered_ibl  # noqa: E402  (must import without bpy)
+from prefiltered_ibl import jobs, lobes, manifest, paths, pipeline, rotation, world_source  # noqa: E402
+
+
+class LobesTest(unittest.TestCase):
+    def test_formula_and_inverse(self):
+        # n = (1/r^4 - 1)/2
+        self.assertAlmostEqual(lobes.roughness_to_exponent(0.5), 7.5)
+        self.assertEqual(lobes.roughness_to_exponent(1.0), 0.0)
+        self.assertTrue(math.isinf(lobes.roughness_to_exponent(0.0)))
+        for r in (0.05, 0.2, 0.37, 0.8):
+            self.assertAlmostEqual(lobes.exponent_to_roughness(lobes.roughness_to_exponent(r)), r)
+
+    def test_quantized_levels(self):
+        self.assertEqual(lobes.lobe_for_roughness(1.0), 1.0)
+        self.assertEqual(lobes.lobe_for_roughness(0.5), 4.0)     # 7.5 -> 4 (log-nearest of 4, 16)
+        self.assertEqual(lobes.lobe_for_roughness(0.3), 64.0)    # 61.2
+        self.assertEqual(lobes.lobe_for_roughness(0.0), "mirror")
+        self.assertEqual(lobes.lobe_for_roughness(0.05), "mirror")
+        self.assertEqual(lobes.lobe_for_roughness(0.1), 4096.0)  # 5000 -> cap
+        for n in lobes.EXPONENTS:
+            self.assertEqual(lobes.lobe_for_roughness(lobes.exponent_to_roughness(n)), n)
+
+    def test_scene_set(self):
+        got = lobes.lobes_for_roughnesses([0.5, 0.5, 0.3, None, float("nan"), "x", 0.0, 0.31])
+        self.assertEqual(got, ["diffuse", 4.0, 64.0, "mirror"])
+        self.assertEqual(lobes.lobes_for_roughnesses([]), ["diffuse"])
+
+    def test_names_match_core(self):
+        self.assertEqual(lobes.lobe_name(64.0), "phong_64")
+        self.assertEqual(lobes.lobe_name(6.35), "phong_6.35")
+        self.assertEqual(lobes.lobe_name("diffuse"), "diffuse")
+        self.assertEqual(lobes.parse_lobe("phong_16"), 16.0)
+        self.assertEqual(lobes.parse_lobe("mirror"), "mirror")
+        with self.assertRaises(ValueError):
+            lobes.parse_lobe("phong_x")
+
+
+def rand_unit(rng):
+    while True:
+        v = (rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))
+        n = rotation.norm(v)
+        if 0.1 < n <= 1:
+            return rotation.scale(v, 1 / n)
+
+
+class RotationTest(unittest.TestCase):
+    def assertVec(self, a, b, tol=1e-9):
+        for x, y in zip(a, b):
+            self.assertAlmostEqual(x, y, delta=tol, msg="%r != %r" % (a, b))
+
+    def test_euler_order(self):
+        # XYZ Euler: X first. Rotating +X by (0, 0, 90 deg) gives +Y; (90, 0, 90): X is fixed by
+        # the X rotation, then Z turns it to +Y.
+        r = rotation.euler_xyz((0, 0, math.pi / 2))
+        self.assertVec(rotation.mat_vec(r, (1, 0, 0)), (0, 1, 0))
+        r = rotation.euler_xyz((math.pi / 2, 0, math.pi / 2))
+        self.assertVec(rotation.mat_vec(r, (0, 1, 0)), (0, 0, 1))
+        self.assertVec(rotation.mat_vec(r, (1, 0, 0)), (0, 1, 0))
+        self.assertVec(rotation.mat_vec(rotation.axis_angle((0, 0, 1), math.pi / 2), (1, 0, 0)), (0, 1, 0))
+
+    def test_inverse(self):
+        m = ((2, 1, 0), (0, 1, 3), (1, 0, 1))
+        p = rotation.mat_mul(m, rotation.inverse(m))
+        for i in range(3):
+            self.assertVec(p[i], rotation.IDENTITY[i])
+
+    def test_point_and_texture_are_inverse(self):
+        rng = random.Random(1)
+        rot = (0.3, -1.1, 2.0)
+        for _ in range(20):
+            d = rand_unit(rng)
+            p = rotation.apply_stage({"kind": "mapping", "type": "POINT", "rotation": rot}, d)
+            t = rotation.apply_stage({"kind": "mapping", "type": "TEXTURE", "rotation": rot}, p)
+            self.assertVec(t, d)
+            p = rotation.apply_stage({"kind": "tex_mapping", "type": "POINT", "rotation": rot}, d)
+            t = rotation.apply_stage({"kind": "tex_mapping", "type": "TEXTURE", "rotation": rot}, p)
+            self.assertVec(t, d)
+
+    def test_vector_rotate(self):
+        st = {"kind": "vector_rotate", "type": "Z_AXIS", "angle": math.pi / 2}
+        self.assertVec(rotation.apply_stage(st, (1, 0, 0)), (0, 1, 0))
+        st["invert"] = True
+        self.assertVec(rotation.apply_stage(st, (1, 0, 0)), (0, -1, 0))
+        st = {"kind": "vector_rotate", "type": "EULER_XYZ", "rotation": (0.2, 0.4, 0.6)}
+        m = rotation.euler_xyz((0.2, 0.4, 0.6))
+        self.assertVec(rotation.apply_stage(st, (0.1, 0.2, 0.3)), rotation.mat_vec(m, (0.1, 0.2, 0.3)))
+
+    def test_axis_remap(self):
+        st = {"kind": "tex_mapping", "type": "POINT", "mapping": ("Y", "X", "NONE")}
+        self.assertVec(rotation.apply_stage(st, (1, 2, 3)), (2, 1, 0))
+
+    def test_map_to_world_inverts(self):
+        rng = random.Random(7)
+        chains = [
+            [],
+            [{"kind": "mapping", "type": "POINT", "rotation": (0.0, 0.0, 1.0)}],
+            [{"kind": "mapping", "type": "TEXTURE", "rotation": (0.4, 0.1, -2.0)},
+             {"kind": "tex_mapping", "type": "POINT", "rotation": (0.0, 0.5, 0.3)}],
+            [{"kind": "mapping", "type": "VECTOR", "rotation": (1.0, 0.2, 0.3), "scale": (1, 2, 0.5)}],
+            [{"kind": "mapping", "type": "NORMAL", "rotation": (1.0, 0.2, 0.3), "scale": (1, 2, 0.5)}],
+            [{"kind": "mapping", "type": "POINT", "location": (0.2, -0.1, 0.3), "rotation": (0.1, 0.2, 0.3)}],
+            [{"kind": "vector_rotate", "type": "AXIS_ANGLE", "axis": (1, 1, 0), "angle": 0.7},
+             {"kind": "tex_mapping", "type": "VECTOR", "rotation": (0.0, 0.0, -0.5)}],
+        ]
+        for stages in chains:
+            for _ in range(10):
+                m = rand_unit(rng)
+                d = rotation.map_to_world(stages, m)
+                self.assertAlmostEqual(rotation.norm(d), 1.0, places=12)
+                back = rotation.world_to_map(stages, d)
+                self.assertLess(rotation.angle_between(back, m), 1e-7, (stages, m, d))
+
+    def test_pure_rotation(self):
+        self.assertTrue(rotation.is_pure_rotation([]))
+        self.assertTrue(rotation.is_pure_rotation(
+            [{"kind": "mapping", "type": "TEXTURE", "rotation": (0.4, 0.1, -2.0)}]))
+        self.assertFalse(rotation.is_pure_rotation(
+            [{"kind": "mapping", "type": "POINT", "scale": (1, 2, 1)}]))
+        self.assertFalse(rotation.is_pure_rotation(
+            [{"kind": "mapping", "type": "POINT", "location": (0, 0, 0.5)}]))
+
+    def test_sun_lamp(self):
+        rng = random.Random(3)
+        for d in [(0, 0, 1), (0, 0, -1), (1, 0, 0), (0, -1, 0)] + [rand_unit(rng) for _ in range(20)]:
+            e = rotation.sun_lamp_euler(d)
+            self.assertVec(rotation.lamp_direction(e), rotation.normalize(d))
+
+    def test_equirect(self):
+        # DESIGN.md section 3: +X at the centre, +Y at u = 0.25, +Z at the top (v = 1)
+        self.assertVec(rotation.direction_to_uv((1, 0, 0)), (0.5, 0.5))
+        self.assertVec(rotation.direction_to_uv((0, 1, 0)), (0.25, 0.5))
+        self.assertAlmostEqual(rotation.direction_to_uv((0, 0, 1))[1], 1.0)
+        rng = random.Random(5)
+        for _ in range(20):
+            d = rand_unit(rng)
+            self.assertVec(rotation.uv_to_direction(*rotation.direction_to_uv(d)), d)
+
+
+def graph(nodes, links):
+    return {"nodes": nodes, "links": links}
+
+
+class WorldSourceTest(unittest.TestCase):
+    IMG = {"name": "sunrise.exr", "filepath": "/x/sunrise.exr"}
+
+    def test_simple(self):
+        g = graph({"Out": {"type": "OUTPUT_WORLD", "is_active_output": True},
+                   "Bg": {"type": "BACKGROUND", "inputs": {"Strength": 2.0}},
+                   "Env": {"type": "TEX_ENVIRONMENT", "image": self.IMG,
+                           "tex_mapping": {"type": "POINT", "rotation": (0, 0, 0.5)}}},
+                  [["Env", "Color", "Bg", "Color"], ["Bg", "Background", "Out", "Surface"]])
+        src = world_source.find_environment(g)
+        self.assertEqual(src["env_node"], "Env")
+        self.assertEqual(src["strength"], 2.0)
+        self.assertEqual([s["kind"] for s in src["stages"]], ["tex_mapping"])
+        self.assertEqual(src["warnings"], [])
+
+    def test_mapping_chain_and_mix(self):
+        g = graph({"Out": {"type": "OUTPUT_WORLD", "is_active_output": True},
+                   "Mix": {"type": "MIX_SHADER"},
+                   "Bg": {"type": "BACKGROUND", "inputs": {"Strength": 1.0}},
+                   "Env": {"type": "TEX_ENVIRONMENT", "image": self.IMG},
+                   "Map1": {"type": "MAPPING", "vector_type": "POINT", "inputs": {"Rotation": (0, 0, 1)}},
+                   "Rot": {"type": "VECT_ROTATE", "rotation_type": "Z_AXIS", "inputs": {"Angle": 0.3}},
+                   "TC": {"type": "TEX_COORD"}},
+                  [["TC", "Generated", "Map1", "Vector"], ["Map1", "Vector", "Rot", "Vector"],
+                   ["Rot", "Vector", "Env", "Vector"], ["Env", "Color", "Bg", "Color"],
+                   ["Bg", "Background", "Mix", "Shader"], ["Mix", "Shader", "Out", "Surface"]])
+        src = world_source.find_environment(g)
+        self.assertEqual([s.get("node") for s in src["stages"]], ["Map1", "Rot"])
+
+    def test_errors(self):
+        with self.assertRaises(world_source.SourceError):
+            world_source.find_environment(graph({}, []))
+        g = graph({"Out": {"type": "OUTPUT_WORLD"}, "Bg": {"type": "BACKGROUND"}},
+                  [["Bg", "Background", "Out", "Surface"]])
+        with self.assertRaisesRegex(world_source.SourceError, "Environment Texture"):
+            world_source.find_environment(g)
+        g["nodes"]["Env"] = {"type": "TEX_ENVIRONMENT", "image": None}
+        g["links"].append(["Env", "Color", "Bg", "Color"])
+        with self.assertRaisesRegex(world_source.SourceError, "no image"):
+            world_source.find_environment(g)
+
+    def test_unknown_node_warns(self):
+        g = graph({"Out": {"type": "OUTPUT_WORLD"}, "Bg": {"type": "BACKGROUND"},
+                   "Env": {"type": "TEX_ENVIRONMENT", "image": self.IMG},
+                   "Noise": {"type": "TEX_NOISE"}},
+                  [["Noise", "Color", "Env", "Vector"], ["Env", "Color", "Bg", "Color"],
+                   ["Bg", "Background", "Out", "Surface"]])
+        src = world_source.find_environment(g)
+        self.assertTrue(any("not understood" in w for w in src["warnings"]))
+
+
+class PathsTest(unittest.TestCase):
+    def test_relative(self):
+        blend = "/proj/shots/a.blend"
+        d = paths.maps_dir(blend, "/hdri/sun rise.exr", "0123456789abcdef")
+        self.assertEqual(d, "/proj/shots/a_ibl/sun_rise_0123456789ab")
+        rel = paths.to_blender_relative(os.path.join(d, "diffuse.exr"), blend)
+        self.assertEqual(rel, "//a_ibl/sun_rise_0123456789ab/diffuse.exr")
+        self.assertEqual(paths.from_blender_path(rel, blend), os.path.join(d, "diffuse.exr"))
+        self.assertEqual(paths.to_blender_relative("/hdri/x.exr", blend), "//../../hdri/x.exr")
+
+    def test_unsaved(self):
+        with self.assertRaises(paths.UnsavedBlendError):
+            paths.maps_dir("", "/x.exr", "ab")
+
+
+class FakeAnalysis:
+    def __init__(self, sun):
+        self.has_sun = sun
+        self.direction = (0.0, 0.6, 0.8)
+        self.half_angle = 0.02
+        self.extent = 1 - math.cos(0.02)
+        self.irradiance = (10.0, 9.0, 8.0)
+        self.share = 0.6 if sun else 0.01
+        self.reason = "test"
+        self.input_power = (1.0, 1.0, 1.0)
+        self.residual_power = (0.5, 0.5, 0.5)
+        self.closed = False
+
+    def write_residual(self, path, overwrite=False, half=False):
+        if os.path.exists(path) and not overwrite:
+            raise OSError("exists")
+        with open(path, "w") as f:
+            f.write("residual")
+
+    def close(self):
+        self.closed = True
+
+
+class FakeMap:
+    width, height, warnings = 64, 32, []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        pass
+
+    def close(self):
+        pass
+
+
+class Cancelled(Exception):
+    pass
+
+
+class FakeLib:
+    """The native.Library API, writing placeholder files and a CLI-format manifest."""
+
+    def __init__(self, sun=True):
+        self.sun = sun
+        self.calls = []
+
+    def file_content_hash(self, path):
+        with open(path, "rb") as f:
+            return "%016x" % (hash(f.read()) & (2 ** 64 - 1))
+
+    def load_map(self, path, replace_nonfinite=True, max_pixels=0):
+        self.calls.append(("load", path))
+        return FakeMap()
+
+    def analyze(self, envmap, progress=None):
+        self.calls.append(("analyze",))
+        if progress and not progress(0.5):
+            raise Cancelled()
+        return FakeAnalysis(self.sun)
+
+    def prefilter_to_files(self, envmap, lobe_list, out_dir, tolerance=0.005, overwrite=False,
+                           progress=None, source_path=None):
+        self.calls.append(("prefilter", list(lobe_list)))
+        maps = []
+        for i, l in enumerate(lobe_list):
+            if progress and not progress(i / len(lobe_list)):
+                raise Cancelled()
+            name = lobes.lobe_name(l)
+            with open(os.path.join(out_dir, name + ".exr"), "w") as f:
+                f.write(name)
+            e = {"file": name + ".exr", "lobe": name, "kind": "diffuse" if l == "diffuse" else "phong",
+                 "width": 32, "height": 16, "seconds": 0.1}
+            if l != "diffuse":
+                e["exponent"] = float(l)
+            maps.append(e)
+        m = {"source": {"path": source_path, "hash_fnv1a64": self.file_content_hash(source_path)},
+             "tolerance": tolerance, "maps": maps}
+        with open(os.path.join(out_dir, "manifest.json"), "w") as f:
+            json.dump(m, f)
+        return maps
+
+
+class PipelineTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.src = os.path.join(self.tmp.name, "map.exr")
+        with open(self.src, "w") as f:
+            f.write("pixels")
+        self.folder = os.path.join(self.tmp.name, "out")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_analyze_caches(self):
+        lib = FakeLib()
+        a = pipeline.analyze(lib, self.src, self.folder)
+        self.assertTrue(a["has_sun"])
+        self.assertFalse(a["cached"])
+        self.assertTrue(os.path.isfile(a["residual"]))
+        b = pipeline.analyze(lib, self.src, self.folder)
+        self.assertTrue(b["cached"])
+        self.assertEqual([c[0] for c in lib.calls], ["load", "analyze"])
+        with open(self.src, "w") as f:
+            f.write("other pixels")
+        c = pipeline.analyze(lib, self.src, self.folder)
+        self.assertFalse(c["cached"])
+
+    def test_analyze_without_folder(self):
+        a = pipeline.analyze(FakeLib(sun=False), self.src)
+        self.assertFalse(a["has_sun"])
+        self.assertIsNone(a["residual"])
+
+    def test_prefilter_reuses(self):
+        lib = FakeLib()
+        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, "mirror"])
+        self.assertEqual(sorted(r["made"]), ["diffuse", "phong_16"])
+        self.assertEqual(sorted(r["maps"]), ["diffuse", "phong_16"])
+        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, 256.0])
+        self.assertEqual(r["made"], ["phong_256"])
+        self.assertEqual(r["reused"], ["diffuse", "phong_16"])
+        self.assertEqual(lib.calls[-1], ("prefilter", [256.0]))
+        m = manifest.read(self.folder)
+        self.assertEqual([e["file"] for e in m["maps"]], ["diffuse.exr", "phong_16.exr", "phong_256.exr"])
+        self.assertEqual([f for f in os.listdir(self.folder) if f.startswith(".")], [])
+        # a deleted file is made again; a changed input invalidates everything
+        os.unlink(os.path.join(self.folder, "phong_16.exr"))
+        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0])
+        self.assertEqual(r["made"], ["phong_16"])
+        with open(self.src, "w") as f:
+            f.write("changed")
+        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0])
+        self.assertEqual(sorted(r["made"]), ["diffuse", "phong_16"])
+        m = manifest.read(self.folder)
+        self.assertEqual(len(m["maps"]), 2)
+        # a tighter tolerance than the manifest's is not satisfied by it
+        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse"], tolerance=0.001)
+        self.assertEqual(r["made"], ["diffuse"])
+
+    def test_prefilter_cancel_leaves_nothing(self):
+        job = jobs.Job(lambda p: pipeline.prefilter(FakeLib(), self.src, self.folder, ["diffuse", 4.0],
+                                                    progress=p))
+        job.cancel()
+        with self.assertRaises(Cancelled):
+            job.run_sync()
+        self.assertEqual(os.listdir(self.folder), [])
+
+
+class JobsTest(unittest.TestCase):
+    def test_thread_progress_cancel(self):
+        started = threading.Event()
+
+        def work(progress):
+            started.set()
+            for i in range(1000):
+                if not progress(i / 1000):
+                    raise Cancelled()
+                time.sleep(0.001)
+            return "done"
+
+        job = jobs.Job(work).start()
+        started.wait(5)
+        time.sleep(0.05)
+        job.cancel()
+        self.assertTrue(job.wait(5))
+        self.assertIsInstance(job.error, Cancelled)
+        self.assertGreater(job.fraction, 0.0)
+        self.assertLess(job.fraction, 1.0)
+
+        job = jobs.Job(lambda p: (p(0.5), 42)[1]).start()
+        job.wait(5)
+        self.assertEqual(job.result, 42)
+        self.assertIsNone(job.error)
+        self.assertEqual(job.fraction, 0.5)
+
+    def test_staged(self):
+        seen = []
+        sp = jobs.StagedProgress(lambda f: seen.append(f) or True, [1, 3])
+        sp.stage(0)(1.0)
+        sp.stage(1)(0.5)
+        self.assertEqual(seen, [0.25, 0.625])
+
+
+class PackageTest(unittest.TestCase):
+    def test_bl_info(self):
+        self.assertEqual(prefiltered_ibl.bl_info["blender"], (3, 4, 0))
+        self.assertEqual(prefiltered_ibl.bl_info["category"], "Lighting")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
