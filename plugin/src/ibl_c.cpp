@@ -1,0 +1,792 @@
+// The C ABI (ibl_c.h) over the C++ core. The only file that implements it.
+//
+// Every entry point runs its body inside guarded(): an ibl::Error becomes its own code, a
+// std::bad_alloc IBL_ERROR_OUT_OF_MEMORY and anything else IBL_ERROR_INTERNAL, with the
+// message kept per thread for ibl_last_error(). No exception crosses into C, where it would
+// terminate the host (Blender) or be undefined behaviour.
+#include "ibl_c.h"
+
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <new>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ibl/content_hash.h"
+#include "ibl/error.h"
+#include "ibl/image_io.h"
+#include "ibl/occlusion.h"
+#include "ibl/prefilter.h"
+#include "ibl/prefilter_set.h"
+#include "ibl/shadow_catcher.h"
+#include "ibl/sky.h"
+#include "ibl/sun.h"
+
+// The C codes are the core's codes where both have one: a message and its code then mean
+// the same thing on both sides of the boundary.
+static_assert(IBL_OK == static_cast<int>(ibl::ErrorCode::kOk), "codes must match");
+static_assert(IBL_ERROR_INVALID_ARGUMENT == static_cast<int>(ibl::ErrorCode::kInvalidArgument), "");
+static_assert(IBL_ERROR_FILE_NOT_FOUND == static_cast<int>(ibl::ErrorCode::kFileNotFound), "");
+static_assert(IBL_ERROR_FILE_UNREADABLE == static_cast<int>(ibl::ErrorCode::kFileUnreadable), "");
+static_assert(IBL_ERROR_NOT_AN_IMAGE == static_cast<int>(ibl::ErrorCode::kNotAnImage), "");
+static_assert(IBL_ERROR_TRUNCATED == static_cast<int>(ibl::ErrorCode::kTruncated), "");
+static_assert(IBL_ERROR_BAD_SIZE == static_cast<int>(ibl::ErrorCode::kBadSize), "");
+static_assert(IBL_ERROR_TOO_LARGE == static_cast<int>(ibl::ErrorCode::kTooLarge), "");
+static_assert(IBL_ERROR_NON_FINITE == static_cast<int>(ibl::ErrorCode::kNonFinite), "");
+static_assert(IBL_ERROR_WRITE_FAILED == static_cast<int>(ibl::ErrorCode::kWriteFailed), "");
+static_assert(IBL_ERROR_FILE_EXISTS == static_cast<int>(ibl::ErrorCode::kFileExists), "");
+static_assert(IBL_ERROR_CANCELLED == static_cast<int>(ibl::ErrorCode::kCancelled), "");
+static_assert(IBL_ERROR_INTERNAL == static_cast<int>(ibl::ErrorCode::kInternal), "");
+static_assert(IBL_CONVENTION_BLENDER == static_cast<int>(ibl::Convention::kBlender), "");
+static_assert(IBL_CONVENTION_POVRAY == static_cast<int>(ibl::Convention::kPovRay), "");
+static_assert(IBL_CONVENTION_GLSL == static_cast<int>(ibl::Convention::kGlsl), "");
+static_assert(IBL_LOBE_DIFFUSE == static_cast<int>(ibl::Lobe::Kind::kDiffuse), "");
+static_assert(IBL_LOBE_PHONG == static_cast<int>(ibl::Lobe::Kind::kPhong), "");
+static_assert(IBL_LOBE_MIRROR == static_cast<int>(ibl::Lobe::Kind::kMirror), "");
+static_assert(IBL_METHOD_AUTO == static_cast<int>(ibl::Method::kAuto), "");
+static_assert(IBL_METHOD_EXACT == static_cast<int>(ibl::Method::kExact), "");
+static_assert(IBL_METHOD_PYRAMID == static_cast<int>(ibl::Method::kPyramid), "");
+static_assert(IBL_METHOD_SH == static_cast<int>(ibl::Method::kSh), "");
+static_assert(IBL_METHOD_SAMPLED == static_cast<int>(ibl::Method::kSampled), "");
+
+// The handles: plain structs holding core values, immutable once made.
+struct ibl_envmap {
+  ibl::EnvMap map;
+  ibl::LoadReport report;  // for a file; filled in by hand for the sky and memory maps
+  bool from_file = false;
+};
+
+struct ibl_analysis {
+  ibl::SunAnalysis analysis;
+};
+
+struct ibl_prefiltered_set {
+  std::vector<ibl::PrefilteredMap> maps;
+  // Kept beside the maps so the const char* in ibl_prefiltered_info stay valid.
+  std::vector<std::string> names;
+  std::vector<std::string> paths;  // "" until written
+};
+
+namespace {
+
+using ibl::Error;
+using ibl::ErrorCode;
+
+// The last failure of this thread. A failure to store the message (out of memory) falls
+// back to a fixed text rather than throwing out of the error path.
+thread_local std::string t_message;
+thread_local const char* t_fallback = nullptr;
+thread_local ibl_status t_code = IBL_OK;
+
+ibl_status fail(ibl_status code, const char* message) noexcept {
+  t_code = code;
+  try {
+    t_message = message;
+    t_fallback = nullptr;
+  } catch (...) {
+    t_fallback = "out of memory while storing the error message";
+  }
+  return code;
+}
+
+template <class F>
+ibl_status guarded(F&& body) noexcept {
+  try {
+    body();
+    return IBL_OK;
+  } catch (const Error& e) {
+    return fail(static_cast<ibl_status>(e.code()), e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(IBL_ERROR_OUT_OF_MEMORY, "out of memory");
+  } catch (const std::exception& e) {
+    try {
+      const std::string m = std::string("internal error: ") + e.what();
+      return fail(IBL_ERROR_INTERNAL, m.c_str());
+    } catch (...) {
+      return fail(IBL_ERROR_INTERNAL, "internal error");
+    }
+  } catch (...) {
+    return fail(IBL_ERROR_INTERNAL, "internal error: an unknown exception");
+  }
+}
+
+[[noreturn]] void invalid(const std::string& message) {
+  throw Error(ErrorCode::kInvalidArgument, message);
+}
+
+// NULL checks with the function and parameter named, so the message says which call erred.
+template <class T>
+void require(const T* p, const char* function, const char* what) {
+  if (p == nullptr) invalid(std::string(function) + ": " + what + " is NULL");
+}
+
+template <class T>
+void clear_out(T** out) {
+  if (out != nullptr) *out = nullptr;
+}
+
+ibl::ProgressFn progress_of(ibl_progress_fn fn, void* user) {
+  if (fn == nullptr) return {};
+  return [fn, user](double fraction) { return fn(fraction, user) != 0; };
+}
+
+ibl::Convention convention_of(int c, const char* function) {
+  if (c < IBL_CONVENTION_BLENDER || c > IBL_CONVENTION_GLSL) {
+    invalid(std::string(function) + ": convention " + std::to_string(c) + " is not 0, 1 or 2");
+  }
+  return static_cast<ibl::Convention>(c);
+}
+
+ibl::Lobe lobe_of(const ibl_lobe& l, const char* function) {
+  switch (l.kind) {
+    case IBL_LOBE_DIFFUSE: return ibl::Lobe::diffuse();
+    case IBL_LOBE_MIRROR: return ibl::Lobe::mirror();
+    case IBL_LOBE_PHONG:
+      if (!(l.exponent >= 0) || !std::isfinite(l.exponent)) {
+        invalid(std::string(function) + ": Phong exponent " + std::to_string(l.exponent) +
+                " must be finite and >= 0");
+      }
+      return ibl::Lobe::phong(l.exponent);
+    default: break;
+  }
+  invalid(std::string(function) + ": lobe kind " + std::to_string(l.kind) + " is not 0, 1 or 2");
+}
+
+std::vector<ibl::Lobe> lobes_of(const ibl_lobe* lobes, size_t count, const char* function) {
+  if (count == 0) invalid(std::string(function) + ": no lobes given");
+  require(lobes, function, "lobes");
+  std::vector<ibl::Lobe> out;
+  out.reserve(count);
+  for (size_t i = 0; i < count; ++i) out.push_back(lobe_of(lobes[i], function));
+  return out;
+}
+
+ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, const char* function) {
+  ibl_prefilter_settings c;
+  ibl_prefilter_settings_init(&c);
+  if (s != nullptr) c = *s;
+  if (c.method < IBL_METHOD_AUTO || c.method > IBL_METHOD_SAMPLED) {
+    invalid(std::string(function) + ": method " + std::to_string(c.method) + " is not 0 to 4");
+  }
+  if (!(c.tolerance > 0 && c.tolerance < 1)) {
+    invalid(std::string(function) + ": tolerance must be in (0, 1)");
+  }
+  if (c.width < 0 || c.max_width < 2 || c.samples < 1 || c.probes < 1) {
+    invalid(std::string(function) +
+            ": width must be >= 0, max_width >= 2, samples and probes >= 1");
+  }
+  ibl::PrefilterSettings p;
+  p.method = static_cast<ibl::Method>(c.method);
+  p.tolerance = c.tolerance;
+  p.width = c.width;
+  p.max_width = c.max_width;
+  p.samples = c.samples;
+  p.seed = c.seed;
+  p.verify = c.verify != 0;
+  p.probes = c.probes;
+  return p;
+}
+
+ibl::SaveOptions save_options_of(const ibl_save_settings* s) {
+  ibl_save_settings c;
+  ibl_save_settings_init(&c);
+  if (s != nullptr) c = *s;
+  ibl::SaveOptions o;
+  o.overwrite = c.overwrite != 0;
+  o.pixel_type = c.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
+  return o;
+}
+
+ibl::Vec3 vec_of(const double* v) { return ibl::Vec3(v[0], v[1], v[2]); }
+
+void put(double* out, const ibl::Vec3& v) {
+  out[0] = v.x;
+  out[1] = v.y;
+  out[2] = v.z;
+}
+
+void put(double* out, const ibl::Rgb& c) {
+  out[0] = c.x;
+  out[1] = c.y;
+  out[2] = c.z;
+}
+
+ibl::OcclusionFn occlusion_of(const ibl_scene* scene, const char* function) {
+  ibl::SimpleScene s;
+  if (scene != nullptr) {
+    if (scene->sphere_count > 0) require(scene->spheres, function, "scene->spheres");
+    if (scene->box_count > 0) require(scene->boxes, function, "scene->boxes");
+    for (size_t i = 0; i < scene->sphere_count; ++i) {
+      s.spheres.push_back({vec_of(scene->spheres[i].center), scene->spheres[i].radius});
+    }
+    for (size_t i = 0; i < scene->box_count; ++i) {
+      s.boxes.push_back({vec_of(scene->boxes[i].lo), vec_of(scene->boxes[i].hi)});
+    }
+  }
+  return ibl::make_occlusion(s);
+}
+
+void copy_pixels(const ibl::EnvMap& map, float* rgb, size_t capacity, const char* function) {
+  require(rgb, function, "the pixel buffer");
+  const size_t need = 3 * map.texel_count();
+  if (capacity < need) {
+    throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
+                std::string(function) + ": the buffer holds " + std::to_string(capacity) +
+                    " floats; the map needs " + std::to_string(need) + " (" +
+                    std::to_string(map.width()) + " x " + std::to_string(map.height()) + " x 3)");
+  }
+  std::memcpy(rgb, map.data(), need * sizeof(float));
+}
+
+void copy_hash(const std::string& hash, char* out, size_t size, const char* function) {
+  require(out, function, "out");
+  if (size < hash.size() + 1) {
+    throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
+                std::string(function) + ": the buffer must hold IBL_HASH_SIZE (17) chars");
+  }
+  std::memcpy(out, hash.c_str(), hash.size() + 1);
+}
+
+std::string source_hash_of(const ibl_envmap* map) {
+  return map->from_file ? ibl::file_content_hash(map->report.path)
+                        : ibl::map_content_hash(map->map);
+}
+
+std::unique_ptr<ibl_prefiltered_set> new_set(std::vector<ibl::PrefilteredMap> maps) {
+  auto set = std::make_unique<ibl_prefiltered_set>();
+  set->maps = std::move(maps);
+  for (const ibl::PrefilteredMap& m : set->maps) {
+    set->names.push_back(m.lobe.name());
+    set->paths.emplace_back();
+  }
+  return set;
+}
+
+}  // namespace
+
+extern "C" {
+
+unsigned ibl_version(void) { return IBL_C_VERSION; }
+
+const char* ibl_version_string(void) {
+#define IBL_C_STR2(x) #x
+#define IBL_C_STR(x) IBL_C_STR2(x)
+  return IBL_C_STR(IBL_C_VERSION_MAJOR) "." IBL_C_STR(IBL_C_VERSION_MINOR) "." IBL_C_STR(IBL_C_VERSION_PATCH);
+#undef IBL_C_STR
+#undef IBL_C_STR2
+}
+
+const char* ibl_last_error(void) { return t_fallback != nullptr ? t_fallback : t_message.c_str(); }
+
+ibl_status ibl_last_error_code(void) { return t_code; }
+
+const char* ibl_status_name(int status) {
+  if (status == IBL_ERROR_OUT_OF_MEMORY) return "out of memory";
+  if (status == IBL_ERROR_BUFFER_TOO_SMALL) return "buffer too small";
+  if (status < IBL_OK || status > IBL_ERROR_INTERNAL) return "unknown error";
+  return ibl::error_code_name(static_cast<ErrorCode>(status));
+}
+
+// ---------------------------------------------------------------------------------------
+// Environment maps
+
+void ibl_load_settings_init(ibl_load_settings* settings) {
+  if (settings == nullptr) return;
+  const ibl::LoadOptions d;
+  settings->replace_nonfinite = d.replace_nonfinite ? 1 : 0;
+  settings->max_pixels = d.max_pixels;
+  settings->convention = static_cast<int>(d.convention);
+}
+
+ibl_status ibl_load_map(const char* path, const ibl_load_settings* settings, ibl_envmap** out_map) {
+  clear_out(out_map);
+  return guarded([&] {
+    require(out_map, "ibl_load_map", "out_map");
+    require(path, "ibl_load_map", "path");
+    ibl_load_settings c;
+    ibl_load_settings_init(&c);
+    if (settings != nullptr) c = *settings;
+    if (c.max_pixels <= 0) invalid("ibl_load_map: max_pixels must be > 0");
+    ibl::LoadOptions o;
+    o.replace_nonfinite = c.replace_nonfinite != 0;
+    o.max_pixels = c.max_pixels;
+    o.convention = convention_of(c.convention, "ibl_load_map");
+    ibl::LoadedMap loaded = ibl::load_envmap(path, o);
+    auto m = std::make_unique<ibl_envmap>();
+    m->map = std::move(loaded.map);
+    m->report = std::move(loaded.report);
+    m->from_file = true;
+    *out_map = m.release();
+  });
+}
+
+ibl_status ibl_make_sky(int width, ibl_envmap** out_map) {
+  clear_out(out_map);
+  return guarded([&] {
+    require(out_map, "ibl_make_sky", "out_map");
+    if (width < 2) invalid("ibl_make_sky: width " + std::to_string(width) + " must be >= 2");
+    auto m = std::make_unique<ibl_envmap>();
+    m->map = ibl::make_sky(width, width / 2);
+    m->report.path = "builtin:sky";
+    m->report.format = "builtin";
+    m->report.pixel_type = "float";
+    m->report.source_channels = 3;
+    *out_map = m.release();
+  });
+}
+
+ibl_status ibl_envmap_from_pixels(int width, int height, const float* rgb, int convention,
+                                  ibl_envmap** out_map) {
+  clear_out(out_map);
+  return guarded([&] {
+    require(out_map, "ibl_envmap_from_pixels", "out_map");
+    require(rgb, "ibl_envmap_from_pixels", "rgb");
+    if (width <= 0 || height <= 0) {
+      throw Error(ErrorCode::kBadSize, "ibl_envmap_from_pixels: size " + std::to_string(width) +
+                                           " x " + std::to_string(height) + " is not positive");
+    }
+    const ibl::Convention conv = convention_of(convention, "ibl_envmap_from_pixels");
+    ibl::EnvMap map(width, height, conv);
+    const size_t n = 3 * map.texel_count();
+    for (size_t i = 0; i < n; ++i) {
+      // The same rule as for files: every later stage assumes finite radiance.
+      if (!std::isfinite(rgb[i])) {
+        throw Error(ErrorCode::kNonFinite, "ibl_envmap_from_pixels: value " + std::to_string(i) +
+                                               " is NaN or infinite");
+      }
+    }
+    std::memcpy(map.data(), rgb, n * sizeof(float));
+    auto m = std::make_unique<ibl_envmap>();
+    m->map = std::move(map);
+    m->report.path = "memory";
+    m->report.format = "memory";
+    m->report.pixel_type = "float";
+    m->report.source_channels = 3;
+    *out_map = m.release();
+  });
+}
+
+void ibl_envmap_free(ibl_envmap* map) { delete map; }
+
+ibl_status ibl_envmap_get_info(const ibl_envmap* map, ibl_envmap_info* out_info) {
+  return guarded([&] {
+    require(map, "ibl_envmap_get_info", "map");
+    require(out_info, "ibl_envmap_get_info", "out_info");
+    ibl_envmap_info i{};
+    i.width = map->map.width();
+    i.height = map->map.height();
+    i.convention = static_cast<int>(map->map.convention());
+    i.source_channels = map->report.source_channels;
+    i.srgb_decoded = map->report.srgb_decoded ? 1 : 0;
+    i.nonfinite_count = map->report.nonfinite_count;
+    i.negative_count = map->report.negative_count;
+    i.warning_count = map->report.warnings.size();
+    i.path = map->report.path.c_str();
+    i.format = map->report.format.c_str();
+    i.pixel_type = map->report.pixel_type.c_str();
+    *out_info = i;
+  });
+}
+
+ibl_status ibl_envmap_warning(const ibl_envmap* map, size_t index, const char** out_text) {
+  if (out_text != nullptr) *out_text = nullptr;
+  return guarded([&] {
+    require(map, "ibl_envmap_warning", "map");
+    require(out_text, "ibl_envmap_warning", "out_text");
+    if (index >= map->report.warnings.size()) {
+      invalid("ibl_envmap_warning: index " + std::to_string(index) + " of " +
+              std::to_string(map->report.warnings.size()) + " warnings");
+    }
+    *out_text = map->report.warnings[index].c_str();
+  });
+}
+
+ibl_status ibl_envmap_copy_pixels(const ibl_envmap* map, float* rgb, size_t capacity) {
+  return guarded([&] {
+    require(map, "ibl_envmap_copy_pixels", "map");
+    copy_pixels(map->map, rgb, capacity, "ibl_envmap_copy_pixels");
+  });
+}
+
+void ibl_save_settings_init(ibl_save_settings* settings) {
+  if (settings == nullptr) return;
+  settings->overwrite = 0;
+  settings->half = 0;
+}
+
+ibl_status ibl_envmap_save(const ibl_envmap* map, const char* path, const ibl_save_settings* settings) {
+  return guarded([&] {
+    require(map, "ibl_envmap_save", "map");
+    require(path, "ibl_envmap_save", "path");
+    ibl::save_envmap(path, map->map, save_options_of(settings));
+  });
+}
+
+ibl_status ibl_file_content_hash(const char* path, char* out, size_t size) {
+  return guarded([&] {
+    require(path, "ibl_file_content_hash", "path");
+    require(out, "ibl_file_content_hash", "out");
+    copy_hash(ibl::file_content_hash(path), out, size, "ibl_file_content_hash");
+  });
+}
+
+ibl_status ibl_envmap_content_hash(const ibl_envmap* map, char* out, size_t size) {
+  return guarded([&] {
+    require(map, "ibl_envmap_content_hash", "map");
+    copy_hash(ibl::map_content_hash(map->map), out, size, "ibl_envmap_content_hash");
+  });
+}
+
+// ---------------------------------------------------------------------------------------
+// Analysis
+
+void ibl_sun_settings_init(ibl_sun_settings* settings) {
+  if (settings == nullptr) return;
+  const ibl::SunSettings d;
+  settings->seed_contrast = d.seed_contrast;
+  settings->grow_contrast = d.grow_contrast;
+  settings->background_radius = d.background_radius;
+  settings->rim_texels = d.rim_texels;
+  settings->ring_texels = d.ring_texels;
+  settings->max_regions = d.max_regions;
+  settings->min_share = d.min_share;
+  settings->max_half_angle = d.max_half_angle;
+}
+
+ibl_status ibl_analyze(const ibl_envmap* map, const ibl_sun_settings* settings,
+                       ibl_progress_fn progress, void* user_data, ibl_analysis** out_analysis) {
+  clear_out(out_analysis);
+  return guarded([&] {
+    require(map, "ibl_analyze", "map");
+    require(out_analysis, "ibl_analyze", "out_analysis");
+    ibl_sun_settings c;
+    ibl_sun_settings_init(&c);
+    if (settings != nullptr) c = *settings;
+    ibl::SunSettings s;
+    s.seed_contrast = c.seed_contrast;
+    s.grow_contrast = c.grow_contrast;
+    s.background_radius = c.background_radius;
+    s.rim_texels = c.rim_texels;
+    s.ring_texels = c.ring_texels;
+    s.max_regions = c.max_regions;
+    s.min_share = c.min_share;
+    s.max_half_angle = c.max_half_angle;
+    auto a = std::make_unique<ibl_analysis>();
+    a->analysis = ibl::analyze_sun(map->map, s, progress_of(progress, user_data));
+    *out_analysis = a.release();
+  });
+}
+
+void ibl_analysis_free(ibl_analysis* analysis) { delete analysis; }
+
+ibl_status ibl_analysis_get_sun(const ibl_analysis* analysis, ibl_sun_info* out) {
+  return guarded([&] {
+    require(analysis, "ibl_analysis_get_sun", "analysis");
+    require(out, "ibl_analysis_get_sun", "out");
+    const ibl::SunAnalysis& a = analysis->analysis;
+    ibl_sun_info i{};
+    i.has_sun = a.has_sun ? 1 : 0;
+    i.direction[2] = 1;
+    if (a.has_sun) {
+      put(i.direction, a.sun.direction);
+      i.half_angle = a.sun.half_angle;
+      i.extent = a.sun.extent;
+      put(i.irradiance, a.sun.irradiance);
+      const ibl::BrightRegion& r = a.regions[static_cast<size_t>(a.sun_index)];
+      i.share = r.share;
+      i.spread_half_angle = r.spread_half_angle;
+    }
+    put(i.input_power, a.input_power);
+    put(i.residual_power, a.residual_power);
+    i.regions_found = a.regions_found;
+    i.region_count = a.regions.size();
+    i.reason = a.reason.c_str();
+    *out = i;
+  });
+}
+
+ibl_status ibl_analysis_region(const ibl_analysis* analysis, size_t index, ibl_region_info* out) {
+  return guarded([&] {
+    require(analysis, "ibl_analysis_region", "analysis");
+    require(out, "ibl_analysis_region", "out");
+    const ibl::SunAnalysis& a = analysis->analysis;
+    if (index >= a.regions.size()) {
+      invalid("ibl_analysis_region: index " + std::to_string(index) + " of " +
+              std::to_string(a.regions.size()) + " regions");
+    }
+    const ibl::BrightRegion& r = a.regions[index];
+    ibl_region_info i{};
+    put(i.direction, r.light.direction);
+    i.half_angle = r.light.half_angle;
+    i.extent = r.light.extent;
+    put(i.irradiance, r.light.irradiance);
+    i.share = r.share;
+    i.spread_half_angle = r.spread_half_angle;
+    i.solid_angle = r.solid_angle;
+    i.peak_luminance = r.peak_luminance;
+    i.peak_contrast = r.peak_contrast;
+    i.texels = r.texels;
+    i.peak_x = r.peak_x;
+    i.peak_y = r.peak_y;
+    *out = i;
+  });
+}
+
+ibl_status ibl_analysis_residual(const ibl_analysis* analysis, ibl_envmap** out_map) {
+  clear_out(out_map);
+  return guarded([&] {
+    require(analysis, "ibl_analysis_residual", "analysis");
+    require(out_map, "ibl_analysis_residual", "out_map");
+    auto m = std::make_unique<ibl_envmap>();
+    m->map = analysis->analysis.residual;
+    m->report.path = "memory";
+    m->report.format = "memory";
+    m->report.pixel_type = "float";
+    m->report.source_channels = 3;
+    *out_map = m.release();
+  });
+}
+
+ibl_status ibl_analysis_write_residual(const ibl_analysis* analysis, const char* path,
+                                       const ibl_save_settings* settings) {
+  return guarded([&] {
+    require(analysis, "ibl_analysis_write_residual", "analysis");
+    require(path, "ibl_analysis_write_residual", "path");
+    ibl::save_envmap(path, analysis->analysis.residual, save_options_of(settings));
+  });
+}
+
+// ---------------------------------------------------------------------------------------
+// Prefiltering
+
+void ibl_prefilter_settings_init(ibl_prefilter_settings* settings) {
+  if (settings == nullptr) return;
+  const ibl::PrefilterSettings d;
+  settings->method = static_cast<int>(d.method);
+  settings->tolerance = d.tolerance;
+  settings->width = d.width;
+  settings->max_width = d.max_width;
+  settings->samples = d.samples;
+  settings->seed = d.seed;
+  settings->verify = d.verify ? 1 : 0;
+  settings->probes = d.probes;
+}
+
+ibl_status ibl_prefilter(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
+                         const ibl_prefilter_settings* settings, ibl_progress_fn progress,
+                         void* user_data, ibl_prefiltered_set** out_set) {
+  clear_out(out_set);
+  return guarded([&] {
+    require(map, "ibl_prefilter", "map");
+    require(out_set, "ibl_prefilter", "out_set");
+    const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, "ibl_prefilter");
+    const ibl::PrefilterSettings s = prefilter_settings_of(settings, "ibl_prefilter");
+    *out_set = new_set(ibl::prefilter(map->map, l, s, progress_of(progress, user_data))).release();
+  });
+}
+
+void ibl_prefiltered_set_free(ibl_prefiltered_set* set) { delete set; }
+
+ibl_status ibl_prefiltered_set_count(const ibl_prefiltered_set* set, size_t* out_count) {
+  return guarded([&] {
+    require(set, "ibl_prefiltered_set_count", "set");
+    require(out_count, "ibl_prefiltered_set_count", "out_count");
+    *out_count = set->maps.size();
+  });
+}
+
+ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* set, size_t index,
+                                    ibl_prefiltered_info* out_info) {
+  return guarded([&] {
+    require(set, "ibl_prefiltered_set_info", "set");
+    require(out_info, "ibl_prefiltered_set_info", "out_info");
+    if (index >= set->maps.size()) {
+      invalid("ibl_prefiltered_set_info: index " + std::to_string(index) + " of " +
+              std::to_string(set->maps.size()) + " maps");
+    }
+    const ibl::PrefilteredMap& m = set->maps[index];
+    const ibl::AccuracyReport& r = m.report;
+    ibl_prefiltered_info i{};
+    i.lobe.kind = static_cast<int>(m.lobe.kind);
+    i.lobe.exponent = m.lobe.exponent;
+    i.name = set->names[index].c_str();
+    i.method = ibl::method_name(r.method);
+    i.detail = r.detail.c_str();
+    i.path = set->paths[index].c_str();
+    i.width = m.map.width();
+    i.height = m.map.height();
+    i.verified = r.verified ? 1 : 0;
+    i.probes = r.probes;
+    i.peak = r.peak;
+    i.expected_error = r.expected_error;
+    i.measured_mean = r.measured_mean;
+    i.measured_max = r.measured_max;
+    i.seconds = r.seconds;
+    *out_info = i;
+  });
+}
+
+ibl_status ibl_prefiltered_set_copy_pixels(const ibl_prefiltered_set* set, size_t index,
+                                           float* rgb, size_t capacity) {
+  return guarded([&] {
+    require(set, "ibl_prefiltered_set_copy_pixels", "set");
+    if (index >= set->maps.size()) {
+      invalid("ibl_prefiltered_set_copy_pixels: index " + std::to_string(index) + " of " +
+              std::to_string(set->maps.size()) + " maps");
+    }
+    copy_pixels(set->maps[index].map, rgb, capacity, "ibl_prefiltered_set_copy_pixels");
+  });
+}
+
+void ibl_write_settings_init(ibl_write_settings* settings) {
+  if (settings == nullptr) return;
+  settings->overwrite = 0;
+  settings->half = 0;
+  settings->source_path = nullptr;
+}
+
+ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
+                                  const ibl_prefilter_settings* settings, const char* dir,
+                                  const ibl_write_settings* write_settings,
+                                  ibl_progress_fn progress, void* user_data,
+                                  ibl_prefiltered_set** out_set) {
+  clear_out(out_set);
+  return guarded([&] {
+    const char* fn = "ibl_prefilter_to_files";
+    require(map, fn, "map");
+    require(dir, fn, "dir");
+    const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, fn);
+    const ibl::PrefilterSettings s = prefilter_settings_of(settings, fn);
+    ibl_write_settings w;
+    ibl_write_settings_init(&w);
+    if (write_settings != nullptr) w = *write_settings;
+
+    ibl::PrefilterSetOptions o;
+    o.overwrite = w.overwrite != 0;
+    o.pixel_type = w.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
+    o.tolerance = s.tolerance;
+    o.method_requested = ibl::method_name(s.method);
+    // Everything that can be refused is refused before the work: existing outputs, and a
+    // source file that cannot be hashed.
+    ibl::check_prefilter_outputs(dir, l, o.overwrite);
+    ibl::PrefilterSource src;
+    if (w.source_path != nullptr) {
+      src.path = w.source_path;
+      src.hash = ibl::file_content_hash(src.path);
+    } else {
+      src.path = map->report.path;
+      src.hash = source_hash_of(map);
+    }
+    src.width = map->map.width();
+    src.height = map->map.height();
+
+    std::vector<ibl::PrefilteredMap> maps =
+        ibl::prefilter(map->map, l, s, progress_of(progress, user_data));
+    const std::vector<std::string> files =
+        ibl::write_prefilter_set(dir, maps, src, map->map.convention(), o);
+    if (out_set != nullptr) {
+      std::unique_ptr<ibl_prefiltered_set> set = new_set(std::move(maps));
+      set->paths = files;
+      *out_set = set.release();
+    }
+  });
+}
+
+ibl_status ibl_prefilter_reusable(const char* dir, const char* source_hash, const ibl_lobe* lobes,
+                                  size_t lobe_count, int* out_flags) {
+  return guarded([&] {
+    const char* fn = "ibl_prefilter_reusable";
+    require(dir, fn, "dir");
+    require(source_hash, fn, "source_hash");
+    require(out_flags, fn, "out_flags");
+    const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, fn);
+    const std::vector<bool> r = ibl::reusable_maps(dir, source_hash, l);
+    for (size_t i = 0; i < r.size(); ++i) out_flags[i] = r[i] ? 1 : 0;
+  });
+}
+
+// ---------------------------------------------------------------------------------------
+// Sun shadows and the catcher
+
+void ibl_catcher_settings_init(ibl_catcher_settings* settings) {
+  if (settings == nullptr) return;
+  const ibl::CatcherSettings d;
+  settings->sun_samples = d.sun_samples;
+  settings->env_samples = d.env_samples;
+  settings->occlusion_distance = d.occlusion_distance;
+  settings->seed = d.seed;
+}
+
+ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plane,
+                             const ibl_scene* scene, const ibl_catcher_settings* settings,
+                             const double* points, size_t point_count, float* out_rgb,
+                             ibl_progress_fn progress, void* user_data) {
+  return guarded([&] {
+    const char* fn = "ibl_catcher_ratio";
+    require(analysis, fn, "analysis");
+    require(plane, fn, "plane");
+    if (point_count == 0) return;
+    require(points, fn, "points");
+    require(out_rgb, fn, "out_rgb");
+    ibl_catcher_settings c;
+    ibl_catcher_settings_init(&c);
+    if (settings != nullptr) c = *settings;
+    ibl::CatcherSettings s;
+    s.sun_samples = c.sun_samples;
+    s.env_samples = c.env_samples;
+    s.occlusion_distance = c.occlusion_distance;
+    s.seed = c.seed;
+    const ibl::SunAnalysis& a = analysis->analysis;
+    // Without a sun the catcher sees only the residual (which is then the whole map).
+    const ibl::DiskLight sun = a.has_sun ? a.sun : ibl::DiskLight{};
+    const ibl::ShadowCatcher catcher({vec_of(plane->point), vec_of(plane->normal)}, sun,
+                                     a.residual, occlusion_of(scene, fn), s);
+    std::vector<ibl::Vec3> p;
+    p.reserve(point_count);
+    for (size_t i = 0; i < point_count; ++i) p.push_back(vec_of(points + 3 * i));
+    const std::vector<ibl::Rgb> r = ibl::ratio_map(catcher, p, progress_of(progress, user_data));
+    for (size_t i = 0; i < r.size(); ++i) {
+      out_rgb[3 * i + 0] = r[i].x;
+      out_rgb[3 * i + 1] = r[i].y;
+      out_rgb[3 * i + 2] = r[i].z;
+    }
+  });
+}
+
+ibl_status ibl_sun_visibility(const ibl_analysis* analysis, const ibl_scene* scene,
+                              const double* normal, const double* points, size_t point_count,
+                              int samples, uint32_t seed, double* out_visibility) {
+  return guarded([&] {
+    const char* fn = "ibl_sun_visibility";
+    require(analysis, fn, "analysis");
+    require(normal, fn, "normal");
+    if (point_count == 0) return;
+    require(points, fn, "points");
+    require(out_visibility, fn, "out_visibility");
+    if (samples < 1) invalid(std::string(fn) + ": samples must be >= 1");
+    const ibl::SunAnalysis& a = analysis->analysis;
+    const ibl::OcclusionFn occ = occlusion_of(scene, fn);
+    const ibl::Vec3 n = vec_of(normal);
+    for (size_t i = 0; i < point_count; ++i) {
+      // No sun: nothing to shadow (the convention sun_visibility uses for a sun below the
+      // horizon). The inputs are still checked, so a bad point is an error either way.
+      const ibl::Vec3 pt = vec_of(points + 3 * i);
+      if (!a.has_sun) {
+        if (!std::isfinite(pt.x) || !std::isfinite(pt.y) || !std::isfinite(pt.z)) {
+          invalid(std::string(fn) + ": point " + std::to_string(i) + " is not finite");
+        }
+        out_visibility[i] = 1.0;
+        continue;
+      }
+      out_visibility[i] =
+          ibl::sun_visibility(pt, n, a.sun, occ, samples, ibl::point_seed(seed, i));
+    }
+  });
+}
+
+}  // extern "C"
