@@ -1,4 +1,4 @@
 # The command-line tool `ibl`.
 add_executable(ibl main.cpp map_source.cpp progress_bar.cpp info_command.cpp sky_command.cpp lookup_command.cpp prefilter_command.cpp)
 target_link_libraries(ibl PRIVATE ibl_core CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
-target_sources(ibl PRIVATE analyze_command.cpp)
+target_sources(ibl PRIVATE analyze_command.cpp render_command.cpp)

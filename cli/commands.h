@@ -10,5 +10,6 @@ void add_sky_command(CLI::App& app);
 void add_lookup_command(CLI::App& app);
 void add_prefilter_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
+void add_render_command(CLI::App& app);
 
 }  // namespace ibl_cli

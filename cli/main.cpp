@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   ibl_cli::add_lookup_command(app);
   ibl_cli::add_prefilter_command(app);
   ibl_cli::add_analyze_command(app);
+  ibl_cli::add_render_command(app);
   ibl_cli::install_interrupt_handler();
   try {
     app.parse(argc, argv);

@@ -239,6 +239,64 @@ std::string temporary_name(const fs::path& dest) {
   return (dest.parent_path() / name.str()).string();
 }
 
+// Writes `pixels` to a temporary file beside `path`, then renames it over `path` (overwrite)
+// or links it in place without replacing (see save_envmap).
+void write_image_atomically(const std::string& path, const OIIO::ImageSpec& spec,
+                            OIIO::TypeDesc type, const void* pixels, bool overwrite) {
+  const fs::path dest(path);
+  std::error_code ec;
+  const std::string tmp = temporary_name(dest);
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) {
+    throw Error(ErrorCode::kWriteFailed,
+                quoted(path) + ": no writer for this format (" + OIIO::geterror() + ")");
+  }
+  auto fail = [&](const std::string& what) {
+    std::string detail = out->geterror();
+    if (detail.empty()) detail = OIIO::geterror();
+    std::error_code ignore;
+    fs::remove(tmp, ignore);
+    throw Error(ErrorCode::kWriteFailed, quoted(path) + ": " + what + " (" + detail + ")");
+  };
+  if (!out->open(tmp, spec)) fail("cannot create the file");
+  if (!out->write_image(type, pixels)) fail("writing pixels failed");
+  if (!out->close()) fail("finishing the file failed");
+
+  if (overwrite) {
+    fs::rename(tmp, dest, ec);
+    if (ec) {
+      fs::remove(tmp, ec);
+      throw Error(ErrorCode::kWriteFailed, quoted(path) + ": cannot move the finished file in place");
+    }
+    return;
+  }
+  // link() fails with EEXIST instead of replacing: no window in which another writer's
+  // file could be lost between a check and a rename.
+  if (::link(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::error_code ignore;
+    if (err == EEXIST) {
+      fs::remove(tmp, ignore);
+      throw Error(ErrorCode::kFileExists,
+                  quoted(path) + ": already exists; not replacing it (ask to overwrite)");
+    }
+    // File systems without hard links: fall back to a checked rename.
+    if (fs::exists(dest, ignore)) {
+      fs::remove(tmp, ignore);
+      throw Error(ErrorCode::kFileExists,
+                  quoted(path) + ": already exists; not replacing it (ask to overwrite)");
+    }
+    fs::rename(tmp, dest, ec);
+    if (ec) {
+      fs::remove(tmp, ignore);
+      throw Error(ErrorCode::kWriteFailed,
+                  quoted(path) + ": cannot move the finished file in place (" + std::strerror(err) + ")");
+    }
+    return;
+  }
+  fs::remove(tmp, ec);
+}
+
 }  // namespace
 
 void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options) {
@@ -277,12 +335,6 @@ void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& 
     }
   }
 
-  const std::string tmp = temporary_name(dest);
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) {
-    throw Error(ErrorCode::kWriteFailed,
-                quoted(path) + ": no writer for this format (" + OIIO::geterror() + ")");
-  }
   OIIO::ImageSpec spec(map.width(), map.height(), 3,
                        half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B"};
@@ -290,50 +342,35 @@ void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& 
   spec.attribute("oiio:ColorSpace", "Linear");
   spec.attribute("ibl:convention", convention_name(map.convention()));
 
-  auto fail = [&](const std::string& what) {
-    std::string detail = out->geterror();
-    if (detail.empty()) detail = OIIO::geterror();
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw Error(ErrorCode::kWriteFailed, quoted(path) + ": " + what + " (" + detail + ")");
-  };
-  if (!out->open(tmp, spec)) fail("cannot create the file");
-  if (!out->write_image(OIIO::TypeDesc::FLOAT, px)) fail("writing pixels failed");
-  if (!out->close()) fail("finishing the file failed");
+  write_image_atomically(path, spec, OIIO::TypeDesc::FLOAT, px, options.overwrite);
+}
 
-  if (options.overwrite) {
-    fs::rename(tmp, dest, ec);
-    if (ec) {
-      fs::remove(tmp, ec);
-      throw Error(ErrorCode::kWriteFailed, quoted(path) + ": cannot move the finished file in place");
-    }
-    return;
+void save_png(const std::string& path, int width, int height,
+              const std::vector<std::uint8_t>& rgb, bool overwrite) {
+  if (width < 1 || height < 1 ||
+      rgb.size() != 3 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+    throw Error(ErrorCode::kInvalidArgument,
+                quoted(path) + ": the pixel buffer does not match " + std::to_string(width) + "x" +
+                    std::to_string(height) + " RGB");
   }
-  // link() fails with EEXIST instead of replacing: no window in which another writer's
-  // file could be lost between a check and a rename.
-  if (::link(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::error_code ignore;
-    if (err == EEXIST) {
-      fs::remove(tmp, ignore);
-      throw Error(ErrorCode::kFileExists,
-                  quoted(path) + ": already exists; not replacing it (ask to overwrite)");
-    }
-    // File systems without hard links: fall back to a checked rename.
-    if (fs::exists(dest, ignore)) {
-      fs::remove(tmp, ignore);
-      throw Error(ErrorCode::kFileExists,
-                  quoted(path) + ": already exists; not replacing it (ask to overwrite)");
-    }
-    fs::rename(tmp, dest, ec);
-    if (ec) {
-      fs::remove(tmp, ignore);
-      throw Error(ErrorCode::kWriteFailed,
-                  quoted(path) + ": cannot move the finished file in place (" + std::strerror(err) + ")");
-    }
-    return;
+  if (lower_extension(path) != ".png") {
+    throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
   }
-  fs::remove(tmp, ec);
+  const fs::path dest(path);
+  std::error_code ec;
+  if (!overwrite && fs::exists(dest, ec)) {
+    throw Error(ErrorCode::kFileExists,
+                quoted(path) + ": already exists; not replacing it (ask to overwrite)");
+  }
+  const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, ec)) {
+    throw Error(ErrorCode::kWriteFailed,
+                quoted(path) + ": the folder " + quoted(folder.string()) + " does not exist");
+  }
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  spec.channelnames = {"R", "G", "B"};
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  write_image_atomically(path, spec, OIIO::TypeDesc::UINT8, rgb.data(), overwrite);
 }
 
 }  // namespace ibl

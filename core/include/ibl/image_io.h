@@ -59,4 +59,9 @@ struct SaveOptions {
 // `path`, so a failure or a cancel never leaves a half-written file or loses an old one.
 void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options = {});
 
+// Writes an 8-bit sRGB-encoded RGB picture (row-major, row 0 at the top) as .png, atomically
+// as save_envmap, never replacing an existing file unless `overwrite`.
+void save_png(const std::string& path, int width, int height,
+              const std::vector<std::uint8_t>& rgb, bool overwrite = false);
+
 }  // namespace ibl

@@ -1,0 +1,201 @@
+// `ibl render SCENE -o OUT`: the standalone tracer. Writes OUT.exr (linear) and OUT.png
+// (tonemapped sRGB).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.h"
+#include "ibl/content_hash.h"
+#include "ibl/error.h"
+#include "ibl/image_io.h"
+#include "ibl/prefilter_set.h"
+#include "ibl/scene_file.h"
+#include "ibl/tracer.h"
+#include "map_source.h"
+#include "progress_bar.h"
+
+namespace ibl_cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RenderArgs {
+  std::string scene;
+  std::string output;
+  bool preview = false;
+  int width = 0;
+  int height = 0;
+  int samples = 0;
+  std::string maps;
+  bool force = false;
+  bool verify = false;
+};
+
+// OUT, OUT.exr or OUT.png all name the pair OUT.exr + OUT.png.
+std::string output_stem(const std::string& out) {
+  const fs::path p(out);
+  const std::string ext = p.extension().string();
+  if (ext == ".exr" || ext == ".png") return (p.parent_path() / p.stem()).string();
+  return out;
+}
+
+// The preview: a quarter of the size, one sample, fewer floor samples, a looser prefilter.
+void make_preview(ibl::Scene* s) {
+  s->camera.width = std::max(16, s->camera.width / 4);
+  s->camera.height = std::max(9, s->camera.height / 4);
+  s->render.samples = 1;
+  s->render.sun_samples = std::max(1, s->render.sun_samples / 4);
+  s->render.secondary_samples = std::max(1, s->render.secondary_samples / 4);
+  s->floor.sun_samples = std::max(1, s->floor.sun_samples / 4);
+  s->floor.env_samples = std::max(1, s->floor.env_samples / 4);
+  s->render.tolerance = std::max(s->render.tolerance, 0.02);
+}
+
+// The lobes prepare_lighting makes for this scene, in its order.
+std::vector<ibl::Lobe> scene_lobes(const ibl::Scene& s) {
+  std::vector<ibl::Lobe> lobes;
+  if (ibl::scene_needs_diffuse(s)) lobes.push_back(ibl::Lobe::diffuse());
+  for (double n : ibl::scene_exponents(s)) lobes.push_back(ibl::Lobe::phong(n));
+  return lobes;
+}
+
+// Lighting with maps reused from `dir` when it holds every lobe for this input, otherwise
+// made and (when `dir` is given) written there for the next run.
+ibl::Lighting lighting_for(const ibl::Scene& scene, const RenderArgs& a, const std::string& map_path) {
+  MapSourceOptions mo;
+  mo.load.replace_nonfinite = true;
+  ibl::LoadedMap loaded = load_map_source(map_path, mo);
+  for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "ibl: warning: %s\n", w.c_str());
+  const bool builtin = map_path.rfind("builtin:", 0) == 0;
+  const std::string input_hash =
+      builtin ? ibl::map_content_hash(loaded.map) : ibl::file_content_hash(map_path);
+
+  ibl::LightingOptions lo;
+  lo.tolerance = scene.render.tolerance;
+  lo.verify = a.verify;
+  const std::vector<ibl::Lobe> lobes = scene_lobes(scene);
+  if (a.maps.empty() || lobes.empty()) {
+    ProgressBar bar("prefilter");
+    return ibl::prepare_lighting(std::move(loaded.map), scene, lo, bar.callback());
+  }
+  // The maps depend on the input and on whether the sun was split off: the residual's set
+  // carries the input's hash with a suffix, so `ibl prefilter` output of the plain map is
+  // reused by scenes that do not split the sun.
+  ibl::Scene no_lobes = scene;
+  no_lobes.objects.clear();  // prepare only the sun split and the background
+  ibl::Lighting lighting = ibl::prepare_lighting(loaded.map, no_lobes, lo);
+  const std::string hash = input_hash + (lighting.has_sun ? "+residual" : "");
+  const std::vector<bool> reuse = ibl::reusable_maps(a.maps, hash, lobes);
+  if (std::all_of(reuse.begin(), reuse.end(), [](bool b) { return b; })) {
+    for (const ibl::Lobe& lobe : lobes) {
+      ibl::EnvMap m = ibl::load_envmap(ibl::prefilter_map_path(a.maps, lobe)).map;
+      if (lobe.kind == ibl::Lobe::Kind::kDiffuse) {
+        lighting.diffuse = std::move(m);
+      } else {
+        lighting.phong.emplace_back(lobe.exponent, std::move(m));
+      }
+    }
+    std::printf("reused %zu prefiltered maps from %s\n", lobes.size(), a.maps.c_str());
+    return lighting;
+  }
+  ibl::check_prefilter_outputs(a.maps, lobes, a.force);
+  ibl::Lighting made;
+  {
+    ProgressBar bar("prefilter");
+    made = ibl::prepare_lighting(std::move(loaded.map), scene, lo, bar.callback());
+  }
+  std::vector<ibl::PrefilteredMap> maps;
+  for (std::size_t i = 0; i < made.reports.size(); ++i) {
+    ibl::PrefilteredMap pm;
+    pm.lobe = lobes[i];
+    pm.report = made.reports[i];
+    pm.map = pm.lobe.kind == ibl::Lobe::Kind::kDiffuse ? made.diffuse : *made.phong_map(pm.lobe.exponent);
+    maps.push_back(std::move(pm));
+  }
+  ibl::PrefilterSource src;
+  src.path = map_path + (made.has_sun ? " (residual after the sun split)" : "");
+  src.hash = hash;
+  src.width = made.background.width();
+  src.height = made.background.height();
+  ibl::PrefilterSetOptions so;
+  so.overwrite = a.force;
+  so.tolerance = lo.tolerance;
+  ibl::write_prefilter_set(a.maps, maps, src, made.residual.convention(), so);
+  std::printf("wrote %zu prefiltered maps to %s\n", maps.size(), a.maps.c_str());
+  return made;
+}
+
+void run_render(const RenderArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  ibl::Scene scene = ibl::load_scene(a.scene);
+  if (a.preview) make_preview(&scene);
+  if (a.width > 0) scene.camera.width = a.width;
+  if (a.height > 0) scene.camera.height = a.height;
+  if (a.samples > 0) scene.render.samples = a.samples;
+  scene.validate();
+  const std::string stem = output_stem(a.output);
+  const std::string exr = stem + ".exr", png = stem + ".png";
+  for (const std::string& f : {exr, png}) {
+    std::error_code ec;
+    if (!a.force && fs::exists(f, ec)) {
+      throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
+    }
+  }
+  const std::string map_path = ibl::resolve_scene_path(scene, scene.environment.map);
+  const ibl::Lighting lighting = lighting_for(scene, a, map_path);
+  if (lighting.has_sun) {
+    const ibl::DiskLight& s = lighting.sun;
+    std::printf("sun: toward (%.4f, %.4f, %.4f) in the map, half-angle %.3f deg, E (%.4g, %.4g, %.4g)\n",
+                s.direction.x, s.direction.y, s.direction.z, s.half_angle * 180 / ibl::kPi,
+                s.irradiance.x, s.irradiance.y, s.irradiance.z);
+  } else if (scene.environment.split_sun) {
+    std::printf("sun: none split off (%s)\n", lighting.sun_reason.c_str());
+  }
+  for (std::size_t i = 0; i < lighting.reports.size(); ++i) {
+    const ibl::AccuracyReport& r = lighting.reports[i];
+    std::printf("  %-12s %-8s %5dx%-5d %7.3f s", lighting.report_names[i].c_str(), ibl::method_name(r.method),
+                r.width, r.height, r.seconds);
+    if (r.verified) std::printf("  error mean %.3f%% max %.3f%% of peak", 100 * r.measured_mean, 100 * r.measured_max);
+    std::printf("\n");
+  }
+  ibl::RenderResult result;
+  {
+    ProgressBar bar("render");
+    result = ibl::render(scene, lighting, bar.callback());
+  }
+  ibl::EnvMap image(result.width, result.height);
+  for (int y = 0; y < result.height; ++y) {
+    for (int x = 0; x < result.width; ++x) image.set(x, y, result.linear[static_cast<std::size_t>(y) * result.width + x]);
+  }
+  ibl::SaveOptions so;
+  so.overwrite = a.force;
+  ibl::save_envmap(exr, image, so);
+  ibl::save_png(png, result.width, result.height, result.display, a.force);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("rendered %dx%d, %d samples/pixel, in %.2f s (lighting %.2f s); total %.2f s\n"
+              "wrote %s and %s\n",
+              result.width, result.height, scene.render.samples, result.seconds, lighting.seconds,
+              total, exr.c_str(), png.c_str());
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a scene file with the prefiltered IBL tracer");
+  cmd->add_option("scene", args->scene, "Scene file (.json, see docs/scene_format.md)")->required();
+  cmd->add_option("-o,--output", args->output, "Output name: writes NAME.exr and NAME.png")->required();
+  cmd->add_flag("--preview", args->preview, "A fast low-resolution look (1/4 size, 1 sample)");
+  cmd->add_option("--width", args->width, "Override the camera's width")->check(CLI::Range(1, 16384));
+  cmd->add_option("--height", args->height, "Override the camera's height")->check(CLI::Range(1, 16384));
+  cmd->add_option("--samples", args->samples, "Override the sub-pixel samples")->check(CLI::Range(1, 65536));
+  cmd->add_option("--maps", args->maps,
+                  "Folder of prefiltered maps: reused when made from the same input, else made and written there");
+  cmd->add_flag("--verify", args->verify, "Measure each prefiltered map's error against the exact sum (slower)");
+  cmd->add_flag("--force", args->force, "Replace existing output files");
+  cmd->callback([args] { run_render(*args); });
+}
+
+}  // namespace ibl_cli

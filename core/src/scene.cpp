@@ -1,0 +1,102 @@
+#include "ibl/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ibl/error.h"
+
+namespace ibl {
+
+bool Scene::intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit,
+                      int* object) const {
+  bool found = false;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    SurfaceHit h;
+    if (objects[i].shape->intersect(ray, t_min, t_max, &h)) {
+      t_max = h.t;
+      *hit = h;
+      *object = static_cast<int>(i);
+      found = true;
+    }
+  }
+  return found;
+}
+
+bool Scene::occluded(const Ray& ray, double t_min, double t_max) const {
+  for (const SceneObject& o : objects) {
+    if (o.shape->occludes(ray, t_min, t_max)) return true;
+  }
+  return false;
+}
+
+namespace {
+bool finite3(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite_rgb(const Rgb& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
+[[noreturn]] void bad(const std::string& what) { throw Error(ErrorCode::kInvalidArgument, what); }
+}  // namespace
+
+void Scene::validate() const {
+  const Camera& c = camera;
+  if (!finite3(c.position) || !finite3(c.look_at) || !finite3(c.up)) bad("camera: non-finite vector");
+  const Vec3 f = c.look_at - c.position;
+  if (f.length() == 0) bad("camera: look_at equals position");
+  if (f.cross(c.up).length() <= 1e-12 * f.length() * c.up.length()) bad("camera: up is parallel to the view");
+  if (!(c.vertical_fov > 0 && c.vertical_fov < kPi)) bad("camera: fov must be in (0, 180) degrees");
+  if (c.width < 1 || c.height < 1 || c.width > 16384 || c.height > 16384) {
+    bad("camera: width and height must be in [1, 16384]");
+  }
+  if (!std::isfinite(environment.rotation)) bad("environment: non-finite rotation");
+  if (!(environment.intensity >= 0) || !std::isfinite(environment.intensity)) {
+    bad("environment: intensity must be finite and >= 0");
+  }
+  for (const Material& m : materials) {
+    if (!finite_rgb(m.albedo) || !finite_rgb(m.specular) || m.albedo.x < 0 || m.albedo.y < 0 ||
+        m.albedo.z < 0 || m.specular.x < 0 || m.specular.y < 0 || m.specular.z < 0) {
+      bad("material '" + m.name + "': colours must be finite and >= 0");
+    }
+    if (!(m.exponent >= 0)) bad("material '" + m.name + "': exponent must be >= 0 (or \"mirror\")");
+    if (!(m.mix >= 0 && m.mix <= 1)) bad("material '" + m.name + "': mix must be in [0, 1]");
+  }
+  for (const SceneObject& o : objects) {
+    if (!o.shape) bad("object '" + o.name + "': no shape");
+    if (o.material < 0 || o.material >= static_cast<int>(materials.size())) {
+      bad("object '" + o.name + "': material index out of range");
+    }
+  }
+  if (!std::isfinite(floor.height)) bad("floor: non-finite height");
+  if (!(floor.occlusion_distance > 0)) bad("floor: occlusion_distance must be > 0");
+  if (floor.sun_samples < 1 || floor.env_samples < 1 || floor.sun_samples > 1 << 20 ||
+      floor.env_samples > 1 << 20) {
+    bad("floor: sample counts must be in [1, 2^20]");
+  }
+  const RenderSettings& r = render;
+  if (r.samples < 1 || r.samples > 1 << 16) bad("render: samples must be in [1, 65536]");
+  if (r.sun_samples < 1 || r.sun_samples > 1 << 16) bad("render: sun_samples must be in [1, 65536]");
+  if (r.secondary_samples < 1 || r.secondary_samples > 1 << 16) {
+    bad("render: secondary_samples must be in [1, 65536]");
+  }
+  if (!(r.specular_clamp > 0)) bad("render: specular_clamp must be > 0");
+  if (!std::isfinite(r.exposure)) bad("render: non-finite exposure");
+  if (!(r.tolerance > 0 && r.tolerance < 1)) bad("render: tolerance must be in (0, 1)");
+}
+
+std::vector<double> scene_exponents(const Scene& scene) {
+  // Only materials some object uses: an unused material costs no map.
+  std::vector<double> out;
+  for (const SceneObject& o : scene.objects) {
+    const Material& m = scene.materials.at(o.material);
+    if (m.mix > 0 && !m.is_mirror()) out.push_back(m.exponent);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool scene_needs_diffuse(const Scene& scene) {
+  for (const SceneObject& o : scene.objects) {
+    if (scene.materials.at(o.material).mix < 1) return true;
+  }
+  return false;
+}
+
+}  // namespace ibl
