@@ -174,7 +174,9 @@ class Shader {
           Rgb correction(0, 0, 0);
           for (int i = 0; i < k; ++i) {
             const Vec3 w = sample_phong_lobe(r, m.exponent, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0xc2b2ae35u));
-            if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+            if (n.dot(w) <= 0) {
+              correction += residual(w);  // below the surface: the surface itself blocks it
+            } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
               correction += residual(w) - *l;
             }
           }

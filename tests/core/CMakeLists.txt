@@ -11,6 +11,7 @@ add_executable(core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(core_tests PRIVATE ibl_core GTest::gtest_main OpenImageIO::OpenImageIO)
 target_compile_definitions(core_tests PRIVATE
   IBL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  IBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 gtest_discover_tests(core_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 

@@ -19,7 +19,8 @@
 //    glossy, pdf (n+1)/2pi cos^n), D(n) is replaced by
 //        D(n) - (1/K) sum over blocked w_k of [L_res(w_k) - L_hit(w_k)],
 //    where L_hit is the blocked object's radiance shaded by this same model (no further
-//    bounce). Unblocked directions cost nothing and add no noise; the estimate is unbiased
+//    bounce); a glossy direction below the surface is blocked by the surface itself
+//    (L_hit = 0), which removes the plain lookup's below-horizon bias. Unblocked directions cost nothing and add no noise; the estimate is unbiased
 //    for the one-bounce integral because the lobe pdf equals the lobe. The mirror traces its
 //    one ray.
 //  - bent normals: D(bent) * AO with AO the unblocked fraction of K cosine directions and
