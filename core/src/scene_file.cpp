@@ -135,7 +135,7 @@ Scene parse_scene(const std::string& text, const std::string& origin, const std:
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors and number overflow (1e999)
     throw Error(ErrorCode::kInvalidArgument, "'" + origin + "': not valid JSON (" + e.what() + ")");
   }
   Scene scene;
