@@ -1,0 +1,20 @@
+# The installable Blender addon: prefiltered_ibl.zip holding prefiltered_ibl/*.py and
+# prefiltered_ibl/lib/libibl_c.so (the C ABI library, target ibl_c). Install it in Blender with
+# Edit > Preferences > Add-ons > Install... (or bpy.ops.preferences.addon_install).
+file(GLOB IBL_ADDON_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/*.py)
+set(IBL_ADDON_ZIP ${CMAKE_BINARY_DIR}/prefiltered_ibl.zip)
+set(_stage ${CMAKE_CURRENT_BINARY_DIR}/stage)
+
+add_custom_command(
+  OUTPUT ${IBL_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${_stage}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_stage}/prefiltered_ibl/lib
+  COMMAND ${CMAKE_COMMAND} -E copy ${IBL_ADDON_PY} ${_stage}/prefiltered_ibl/
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:ibl_c> ${_stage}/prefiltered_ibl/lib/libibl_c.so
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${IBL_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E chdir ${_stage} ${CMAKE_COMMAND} -E tar cf ${IBL_ADDON_ZIP} --format=zip prefiltered_ibl
+  DEPENDS ${IBL_ADDON_PY} ibl_c
+  COMMENT "Packing the Blender addon ${IBL_ADDON_ZIP}"
+  VERBATIM)
+add_custom_target(addon_zip ALL DEPENDS ${IBL_ADDON_ZIP})
+set(IBL_ADDON_ZIP ${IBL_ADDON_ZIP} PARENT_SCOPE)

@@ -1,0 +1,419 @@
+"""Analyze, Prefilter, Apply, Cancel, Restore (bpy operators).
+
+Each long operator gathers plain values in the main thread (`prepare`), runs the native work
+in a worker thread (jobs.Job) while a modal timer shows its progress in the status bar and
+Esc or the panel's Cancel button stops it, then stores the results and edits the scene in the
+main thread again (`finish`). In background mode (blender -b) there is no event loop, so
+invoke and execute both run synchronously.
+"""
+import json
+import math
+import os
+
+import bpy
+
+from . import jobs
+from . import lobes as lobes_mod
+from . import paths
+from . import pipeline
+from . import rotation
+from . import scene_setup
+from . import world_source
+
+# --- the native library, loaded once -------------------------------------------------------
+
+_library = None
+_library_error = None
+_running = {"job": None, "label": ""}
+
+
+class LibraryUnavailable(Exception):
+    pass
+
+
+def library():
+    """The loaded native Library; raises LibraryUnavailable with a message the UI shows."""
+    global _library, _library_error
+    if _library is not None:
+        return _library
+    if _library_error is not None:
+        raise LibraryUnavailable(_library_error)
+    try:
+        from . import native
+    except Exception as e:  # native.py missing or broken: the install is incomplete
+        _library_error = "the addon's native module cannot be imported (%s: %s)" % (type(e).__name__, e)
+        raise LibraryUnavailable(_library_error)
+    try:
+        _library = native.load()
+    except Exception as e:
+        path = ""
+        try:
+            path = native.default_library_path()
+        except Exception:
+            pass
+        _library_error = "native library %s: %s" % (path or "(unknown path)", error_text(e))
+        raise LibraryUnavailable(_library_error)
+    return _library
+
+
+def library_status():
+    """(ok, text) for the panel; never raises."""
+    try:
+        lib = library()
+    except LibraryUnavailable as e:
+        return False, str(e)
+    return True, "ibl %s" % getattr(lib, "version", "?")
+
+
+def reset_library():
+    global _library, _library_error
+    _library = None
+    _library_error = None
+
+
+def error_text(e):
+    msg = getattr(e, "message", None) or str(e) or type(e).__name__
+    code = getattr(e, "code_name", None)
+    return "%s (%s)" % (msg, code) if code else msg
+
+
+def is_cancel(e):
+    return any(c.__name__ == "Cancelled" for c in type(e).__mro__)
+
+
+def running_job():
+    job = _running["job"]
+    return job if job is not None and not job.done else None
+
+
+def _world(context):
+    return getattr(context, "world", None) or context.scene.world
+
+
+def blend_path():
+    return bpy.data.filepath
+
+
+def _needed_lobes(scene, settings):
+    values = []
+    if settings.include_scene_lobes:
+        values.extend(scene_setup.scene_roughnesses(scene))
+    for item in settings.extra_roughness.replace(";", ",").split(","):
+        item = item.strip()
+        if item:
+            try:
+                values.append(float(item))
+            except ValueError:
+                raise ValueError("Extra Roughness: '%s' is not a number" % item)
+    return lobes_mod.lobes_for_roughnesses(values)
+
+
+# --- the operator base: prepare (main) -> work (thread) -> finish (main) ---------------------
+
+class _JobOperator:
+    bl_options = {"REGISTER"}
+    label = "job"
+
+    _job = None
+    _timer = None
+    _finish = None
+
+    @classmethod
+    def poll(cls, context):
+        return _world(context) is not None and running_job() is None
+
+    def prepare(self, context):
+        """Returns (work(progress) -> result, finish(context, result) -> message)."""
+        raise NotImplementedError
+
+    def _fail(self, context, e):
+        world = _world(context)
+        if is_cancel(e):
+            self.report({"WARNING"}, "%s cancelled" % self.label)
+            if world is not None:
+                world.prefiltered_ibl.last_message = "%s cancelled" % self.label
+            return {"CANCELLED"}
+        text = error_text(e)
+        self.report({"ERROR"}, "%s: %s" % (self.label, text))
+        if world is not None:
+            world.prefiltered_ibl.last_error = "%s: %s" % (self.label, text)
+        return {"CANCELLED"}
+
+    def _done(self, context, result):
+        try:
+            message = self._finish(context, result)
+        except Exception as e:
+            return self._fail(context, e)
+        world = _world(context)
+        world.prefiltered_ibl.last_error = ""
+        world.prefiltered_ibl.last_message = message
+        self.report({"INFO"}, message)
+        return {"FINISHED"}
+
+    def execute(self, context):
+        try:
+            work, self._finish = self.prepare(context)
+            result = jobs.Job(work, self.label).run_sync()
+        except Exception as e:
+            return self._fail(context, e)
+        return self._done(context, result)
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            work, self._finish = self.prepare(context)
+        except Exception as e:
+            return self._fail(context, e)
+        self._job = jobs.Job(work, self.label).start()
+        _running["job"] = self._job
+        _running["label"] = self.label
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.modal_handler_add(self)
+        wm.progress_begin(0, 100)
+        self._status(context)
+        return {"RUNNING_MODAL"}
+
+    def _status(self, context):
+        pct = 100.0 * self._job.fraction
+        context.window_manager.progress_update(pct)
+        if context.workspace is not None:
+            context.workspace.status_text_set("Prefiltered IBL: %s %.0f%%  (Esc to cancel)" % (self.label, pct))
+        for area in context.screen.areas if context.screen else ():
+            if area.type == "PROPERTIES":
+                area.tag_redraw()
+
+    def _cleanup(self, context):
+        wm = context.window_manager
+        if self._timer is not None:
+            wm.event_timer_remove(self._timer)
+            self._timer = None
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        _running["job"] = None
+        for area in context.screen.areas if context.screen else ():
+            if area.type == "PROPERTIES":
+                area.tag_redraw()
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._job.cancel()
+        if event.type != "TIMER" and not self._job.done:
+            return {"PASS_THROUGH"}
+        if not self._job.done:
+            self._status(context)
+            return {"RUNNING_MODAL"}
+        self._cleanup(context)
+        if self._job.error is not None:
+            return self._fail(context, self._job.error)
+        return self._done(context, self._job.result)
+
+
+def _source(context):
+    """(world, settings, lib, path, stages, strength, warnings) for the operators."""
+    world = _world(context)
+    lib = library()
+    path, stages, strength, warnings, _ = scene_setup.source_for(world)
+    return world, world.prefiltered_ibl, lib, path, stages, strength, warnings
+
+
+def _maps_folder(lib, path, required):
+    """The maps folder beside the .blend, or None if unsaved and not required."""
+    if not blend_path():
+        if required:
+            raise paths.UnsavedBlendError("save the .blend first: the maps are written beside it, "
+                                          "with relative paths")
+        return None
+    return paths.maps_dir(blend_path(), path, lib.file_content_hash(path))
+
+
+def _store_analysis(settings, analysis, path, stages, strength, warnings):
+    a = dict(analysis)
+    a["source_path"] = path
+    a["stages"] = stages
+    a["strength"] = strength
+    a["source_warnings"] = list(warnings)
+    if a.get("has_sun"):
+        d = rotation.map_to_world(stages, a["direction"])
+        a["world_direction"] = list(d)
+        settings.sun_world_direction = d
+    settings.analysis_json = json.dumps(a)
+    settings.analyzed = True
+    return a
+
+
+def _analysis_message(a):
+    if not a.get("has_sun"):
+        return "Analyze: no dominant light (%s)" % a.get("reason", "")
+    d = a["world_direction"]
+    el = math.degrees(math.asin(max(-1.0, min(1.0, d[2]))))
+    az = math.degrees(math.atan2(d[1], d[0]))
+    return "Analyze: sun at azimuth %.1f deg, elevation %.1f deg, %.2f deg across, %.0f%% of the light" % (
+        az, el, math.degrees(2 * a["half_angle"]), 100 * a["share"])
+
+
+class PREFILTEREDIBL_OT_analyze(_JobOperator, bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.analyze"
+    bl_label = "Analyze"
+    bl_description = "Find the map's dominant light: its direction, size and share of the light"
+    label = "Analyze"
+
+    def prepare(self, context):
+        world, settings, lib, path, stages, strength, warnings = _source(context)
+        folder = _maps_folder(lib, path, required=False)
+
+        def work(progress):
+            return pipeline.analyze(lib, path, folder, progress)
+
+        def finish(context, result):
+            a = _store_analysis(settings, result, path, stages, strength, warnings)
+            for w in warnings + a.get("warnings", []):
+                self.report({"WARNING"}, w)
+            return _analysis_message(a)
+        return work, finish
+
+
+def _prefilter_store(settings, result, path, lobes):
+    blend = blend_path()
+    r = {"hash": result["hash"], "source_path": path,
+         "lobes": [l if isinstance(l, str) else float(l) for l in lobes],
+         "maps": {k: paths.to_blender_relative(v, blend) for k, v in result["maps"].items()},
+         "made": result["made"], "reused": result["reused"]}
+    settings.prefilter_json = json.dumps(r)
+    return r
+
+
+class PREFILTEREDIBL_OT_prefilter(_JobOperator, bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.prefilter"
+    bl_label = "Prefilter"
+    bl_description = ("Make the diffuse map and the Phong maps for the lobes the scene's materials use, "
+                      "beside the .blend; maps of an unchanged input are reused")
+    label = "Prefilter"
+
+    def prepare(self, context):
+        world, settings, lib, path, stages, strength, warnings = _source(context)
+        folder = _maps_folder(lib, path, required=True)
+        lobes = _needed_lobes(context.scene, settings)
+        tol = settings.tolerance
+
+        def work(progress):
+            return pipeline.prefilter(lib, path, folder, lobes, tol, progress)
+
+        def finish(context, result):
+            _prefilter_store(settings, result, path, lobes)
+            return "Prefilter: %d maps made, %d reused (%s)" % (
+                len(result["made"]), len(result["reused"]), ", ".join(sorted(result["maps"])))
+        return work, finish
+
+
+class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.apply"
+    bl_label = "Apply"
+    bl_description = ("Residual world, Sun lamp, shadow-catcher ground, floor overlay and the "
+                      "\"Prefiltered IBL\" node group (runs Analyze and Prefilter if needed)")
+    label = "Apply"
+
+    def prepare(self, context):
+        world, settings, lib, path, stages, strength, warnings = _source(context)
+        folder = _maps_folder(lib, path, required=True)
+        lobes = _needed_lobes(context.scene, settings)
+        tol = settings.tolerance
+
+        def work(progress):
+            staged = jobs.StagedProgress(progress, [1, 4])
+            a = pipeline.analyze(lib, path, folder, staged.stage(0))
+            p = pipeline.prefilter(lib, path, folder, lobes, tol, staged.stage(1))
+            return a, p
+
+        def finish(context, result):
+            analysis, pre = result
+            scene = context.scene
+            blend = blend_path()
+            if settings.source == "FILE":
+                scene_setup.ensure_world_environment(world, path, blend)
+            # the world as it is now (a file source may have just made it)
+            _, st, stren, warns, _ = scene_setup.source_for(world)
+            a = _store_analysis(settings, analysis, path, st, stren, warns)
+            _prefilter_store(settings, pre, path, lobes)
+            if a.get("has_sun"):
+                scene_setup.apply_world(world, a["residual"], blend)
+            scene_setup.apply_sun(scene, a, st, stren)
+            scene_setup.apply_ground(scene, settings.ground_height)
+            scene_setup.apply_overlay(scene, settings.ground_height, settings.show_floor_overlay)
+            maps = dict(pre["maps"])
+            if lobes_mod.MIRROR in lobes:
+                maps["mirror"] = path
+            scene_setup.build_node_group(maps, st, stren, blend)
+            for w in warns:
+                self.report({"WARNING"}, w)
+            parts = ["world uses the residual" if a.get("has_sun") else "no sun: the world keeps its map",
+                     "Sun lamp" if a.get("has_sun") else "no lamp",
+                     "ground at %.2f" % settings.ground_height,
+                     "node group '%s' (%d maps)" % (scene_setup.GROUP_NAME, len(maps))]
+            return "Apply: " + ", ".join(parts)
+        return work, finish
+
+
+class PREFILTEREDIBL_OT_cancel(bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.cancel"
+    bl_label = "Cancel"
+    bl_description = "Stop the running Analyze, Prefilter or Apply"
+
+    @classmethod
+    def poll(cls, context):
+        return running_job() is not None
+
+    def execute(self, context):
+        job = running_job()
+        if job is not None:
+            job.cancel()
+        return {"FINISHED"}
+
+
+class PREFILTEREDIBL_OT_restore(bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.restore"
+    bl_label = "Restore"
+    bl_description = "Put the original map back in the world and remove the lamp, ground and overlay"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return _world(context) is not None and running_job() is None
+
+    def execute(self, context):
+        scene_setup.restore(context.scene, _world(context))
+        self.report({"INFO"}, "Restored the original world")
+        return {"FINISHED"}
+
+
+class PREFILTEREDIBL_OT_reload_library(bpy.types.Operator):
+    bl_idname = "prefiltered_ibl.reload_library"
+    bl_label = "Retry Loading"
+    bl_description = "Try loading the native library again"
+
+    def execute(self, context):
+        reset_library()
+        ok, text = library_status()
+        self.report({"INFO"} if ok else {"ERROR"}, text)
+        return {"FINISHED"} if ok else {"CANCELLED"}
+
+
+CLASSES = (PREFILTEREDIBL_OT_analyze, PREFILTEREDIBL_OT_prefilter, PREFILTEREDIBL_OT_apply,
+           PREFILTEREDIBL_OT_cancel, PREFILTEREDIBL_OT_restore, PREFILTEREDIBL_OT_reload_library)
+
+
+def register():
+    for c in CLASSES:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    job = running_job()
+    if job is not None:
+        job.cancel()
+        job.wait(5)
+    for c in reversed(CLASSES):
+        bpy.utils.unregister_class(c)
+    reset_library()

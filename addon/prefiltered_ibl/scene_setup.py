@@ -1,0 +1,574 @@
+"""What Apply builds in the scene (bpy): residual world, Sun lamp, catcher plane, overlay, node group.
+
+The numbers come from the bpy-free modules: rotation (where the map's sun lands in the world),
+lobes (roughness -> exponent), paths (relative paths beside the .blend).
+"""
+import math
+import os
+
+import bpy
+
+from . import lobes as lobes_mod
+from . import paths
+from . import rotation
+from . import world_source
+
+COLLECTION = "Prefiltered IBL"
+SUN_NAME = "IBL Sun"
+GROUND_NAME = "IBL Ground"
+OVERLAY_NAME = "IBL Floor Overlay"
+GROUP_NAME = "Prefiltered IBL"
+GROUND_SIZE = 200.0       # metres across: far beyond what a camera usually frames
+OVERLAY_SIZE = 20.0       # metres across, one line a metre
+# The mirror lobe sits on the node group's roughness grid one step (log4) above the largest
+# Phong exponent, where the roughness -> exponent mapping gives 4^7 = 16384.
+MIRROR_LEVEL = 7.0
+
+
+# --- describing the world's node tree as plain data -----------------------------------------
+
+def _value(v):
+    try:
+        return tuple(float(x) for x in v)
+    except TypeError:
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return None
+
+
+def describe(node_tree):
+    """The node tree as the plain dict that world_source.find_environment reads."""
+    nodes = {}
+    for n in node_tree.nodes:
+        d = {"type": n.type, "inputs": {}}
+        for s in n.inputs:
+            if hasattr(s, "default_value") and s.name not in d["inputs"]:
+                d["inputs"][s.name] = _value(s.default_value)
+        if n.type == "OUTPUT_WORLD":
+            d["is_active_output"] = bool(n.is_active_output)
+            d["target"] = n.target
+        elif n.type == "TEX_ENVIRONMENT":
+            img = n.image
+            d["image"] = None if img is None else {
+                "name": img.name, "filepath": bpy.path.abspath(img.filepath, library=img.library),
+                "packed": img.packed_file is not None, "source": img.source}
+            d["projection"] = n.projection
+            tm = n.texture_mapping
+            d["tex_mapping"] = {"type": tm.vector_type, "location": tuple(tm.translation),
+                                "rotation": tuple(tm.rotation), "scale": tuple(tm.scale),
+                                "mapping": (tm.mapping_x, tm.mapping_y, tm.mapping_z)}
+        elif n.type == "MAPPING":
+            d["vector_type"] = n.vector_type
+        elif n.type == "VECT_ROTATE":
+            d["rotation_type"] = n.rotation_type
+            d["invert"] = bool(n.invert)
+        nodes[n.name] = d
+    links = [[l.from_node.name, l.from_socket.name, l.to_node.name, l.to_socket.name]
+             for l in node_tree.links if l.is_valid and not l.is_muted]
+    return {"nodes": nodes, "links": links}
+
+
+def discover(world):
+    """find_environment for a world, with the original map's absolute path in "path".
+
+    After Apply the Environment Texture shows the residual: the original image, remembered in
+    the world's settings, is the source again.
+    """
+    if world is None:
+        raise world_source.SourceError("the scene has no world")
+    if not world.use_nodes or world.node_tree is None:
+        raise world_source.SourceError("the world does not use nodes")
+    src = world_source.find_environment(describe(world.node_tree))
+    settings = world.prefiltered_ibl
+    img = src["image"]
+    if settings.residual_image and img["name"] == settings.residual_image and settings.original_image:
+        original = bpy.data.images.get(settings.original_image)
+        if original is not None:
+            img = {"name": original.name,
+                   "filepath": bpy.path.abspath(original.filepath, library=original.library),
+                   "packed": original.packed_file is not None, "source": original.source}
+            src["image"] = img
+    if img.get("source") not in (None, "FILE"):
+        raise world_source.SourceError("the image '%s' is not a file (%s)" % (img["name"], img["source"]))
+    if not img["filepath"] or not os.path.isfile(img["filepath"]):
+        if img.get("packed"):
+            raise world_source.SourceError("the image '%s' is packed in the .blend: unpack it to a file"
+                                           % img["name"])
+        raise world_source.SourceError("the image file '%s' does not exist" % img["filepath"])
+    src["path"] = img["filepath"]
+    return src
+
+
+def source_for(world):
+    """(path, stages, strength, warnings, env_node_name or None) for the world's settings."""
+    settings = world.prefiltered_ibl
+    if settings.source == "FILE":
+        path = bpy.path.abspath(settings.filepath)
+        if not settings.filepath:
+            raise world_source.SourceError("choose a map file")
+        if not os.path.isfile(path):
+            raise world_source.SourceError("the file '%s' does not exist" % path)
+        # The rotation of an existing Environment Texture still applies to what Apply builds.
+        try:
+            src = world_source.find_environment(describe(world.node_tree)) if world.use_nodes else None
+        except world_source.SourceError:
+            src = None
+        if src is None:
+            return path, [], 1.0, [], None
+        return path, src["stages"], src["strength"], src["warnings"], src["env_node"]
+    src = discover(world)
+    return src["path"], src["stages"], src["strength"], src["warnings"], src["env_node"]
+
+
+# --- what the scene's materials need --------------------------------------------------------
+
+def scene_roughnesses(scene):
+    """Roughness of every Principled BSDF and Prefiltered IBL group node in the scene's materials."""
+    values = []
+    seen = set()
+    for obj in scene.objects:
+        for slot in getattr(obj, "material_slots", ()):
+            mat = slot.material
+            if mat is None or mat.name in seen or not mat.use_nodes or mat.node_tree is None:
+                continue
+            seen.add(mat.name)
+            for n in mat.node_tree.nodes:
+                if n.type == "BSDF_PRINCIPLED":
+                    values.append(float(n.inputs["Roughness"].default_value))
+                elif n.type == "GROUP" and n.node_tree is not None and n.node_tree.name.startswith(GROUP_NAME):
+                    s = n.inputs.get("Roughness")
+                    if s is not None:
+                        values.append(float(s.default_value))
+    return values
+
+
+# --- small helpers ---------------------------------------------------------------------------
+
+def _collection(scene):
+    coll = bpy.data.collections.get(COLLECTION)
+    if coll is None:
+        coll = bpy.data.collections.new(COLLECTION)
+    if coll.name not in scene.collection.children:
+        scene.collection.children.link(coll)
+    return coll
+
+
+def _object(scene, name, data):
+    obj = bpy.data.objects.get(name)
+    if obj is not None and (obj.data is None or obj.data.__class__ is not data.__class__):
+        bpy.data.objects.remove(obj, do_unlink=True)
+        obj = None
+    if obj is None:
+        obj = bpy.data.objects.new(name, data)
+    elif obj.data is not data:
+        old = obj.data
+        obj.data = data
+        if old is not None and old.users == 0:
+            if isinstance(old, bpy.types.Mesh):
+                bpy.data.meshes.remove(old)
+            elif isinstance(old, bpy.types.Light):
+                bpy.data.lights.remove(old)
+    coll = _collection(scene)
+    if obj.name not in coll.objects:
+        coll.objects.link(obj)
+    return obj
+
+
+def load_image(path, blend_path):
+    """The image for a file, referenced by a path relative to the .blend, Linear (scene data)."""
+    rel = paths.to_blender_relative(path, blend_path)
+    for img in bpy.data.images:
+        if img.filepath == rel or (img.filepath and bpy.path.abspath(img.filepath) == os.path.abspath(path)):
+            img.filepath = rel
+            img.reload()
+            return img
+    img = bpy.data.images.load(path, check_existing=False)
+    img.filepath = rel
+    img.colorspace_settings.name = "Linear"
+    return img
+
+
+# --- Apply -----------------------------------------------------------------------------------
+
+def sun_world_direction(stages, map_direction):
+    return rotation.map_to_world(stages, map_direction)
+
+
+def apply_world(world, residual_path, blend_path):
+    """The world's Environment Texture shows the residual map (the sun taken out)."""
+    settings = world.prefiltered_ibl
+    src = world_source.find_environment(describe(world.node_tree))
+    env = world.node_tree.nodes[src["env_node"]]
+    current = env.image
+    if current is not None and current.name != settings.residual_image:
+        settings.original_image = current.name
+        current.use_fake_user = True  # keep the original in the .blend for Restore
+    img = load_image(residual_path, blend_path)
+    env.image = img
+    settings.residual_image = img.name
+
+
+def ensure_world_environment(world, path, blend_path):
+    """For a file source: make the world an Environment Texture of that file if it has none."""
+    if world.use_nodes and world.node_tree is not None:
+        try:
+            world_source.find_environment(describe(world.node_tree))
+            env_name = world_source.find_environment(describe(world.node_tree))["env_node"]
+            env = world.node_tree.nodes[env_name]
+            if env.image is None or bpy.path.abspath(env.image.filepath) != os.path.abspath(path):
+                env.image = load_image(path, blend_path)
+            return
+        except world_source.SourceError:
+            pass
+    world.use_nodes = True
+    nt = world.node_tree
+    nt.nodes.clear()
+    coord = nt.nodes.new("ShaderNodeTexCoord")
+    coord.location = (-800, 0)
+    mapping = nt.nodes.new("ShaderNodeMapping")
+    mapping.location = (-600, 0)
+    env = nt.nodes.new("ShaderNodeTexEnvironment")
+    env.location = (-350, 0)
+    env.image = load_image(path, blend_path)
+    bg = nt.nodes.new("ShaderNodeBackground")
+    bg.location = (-50, 0)
+    out = nt.nodes.new("ShaderNodeOutputWorld")
+    out.location = (150, 0)
+    nt.links.new(coord.outputs["Generated"], mapping.inputs["Vector"])
+    nt.links.new(mapping.outputs["Vector"], env.inputs["Vector"])
+    nt.links.new(env.outputs["Color"], bg.inputs["Color"])
+    nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
+
+
+def apply_sun(scene, analysis, stages, strength):
+    """The Sun lamp, or None (and any old one removed) when the map has no dominant light."""
+    if not analysis.get("has_sun"):
+        obj = bpy.data.objects.get(SUN_NAME)
+        if obj is not None:
+            bpy.data.objects.remove(obj, do_unlink=True)
+        return None
+    light = bpy.data.lights.get(SUN_NAME)
+    if light is None or light.type != "SUN":
+        light = bpy.data.lights.new(SUN_NAME, "SUN")
+    e = [strength * float(x) for x in analysis["irradiance"]]
+    peak = max(e)
+    light.energy = peak  # W/m^2: strength * colour = E_sun (DESIGN.md section 3)
+    light.color = [x / peak for x in e] if peak > 0 else (1.0, 1.0, 1.0)
+    light.angle = 2.0 * float(analysis["half_angle"])
+    obj = _object(scene, SUN_NAME, light)
+    d = sun_world_direction(stages, analysis["direction"])
+    obj.location = (0.0, 0.0, 10.0)
+    obj.rotation_mode = "XYZ"
+    obj.rotation_euler = rotation.sun_lamp_euler(d)
+    return obj
+
+
+def _plane_mesh(name, size, lines=0):
+    """A square of `size` metres in z = 0; with lines > 0, a grid of lines (edges only)."""
+    mesh = bpy.data.meshes.get(name)
+    if mesh is not None:
+        bpy.data.meshes.remove(mesh)
+    mesh = bpy.data.meshes.new(name)
+    h = size / 2.0
+    if lines <= 0:
+        mesh.from_pydata([(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)], [], [(0, 1, 2, 3)])
+    else:
+        verts, edges = [], []
+        for i in range(lines + 1):
+            t = -h + size * i / lines
+            verts += [(t, -h, 0), (t, h, 0), (-h, t, 0), (h, t, 0)]
+            edges += [(4 * i, 4 * i + 1), (4 * i + 2, 4 * i + 3)]
+        mesh.from_pydata(verts, edges, [])
+    mesh.update()
+    return mesh
+
+
+def apply_ground(scene, height):
+    """The invisible shadow-catcher ground plane (Cycles) at `height`."""
+    obj = bpy.data.objects.get(GROUND_NAME)
+    if obj is None or obj.type != "MESH":
+        obj = _object(scene, GROUND_NAME, _plane_mesh(GROUND_NAME, GROUND_SIZE))
+    else:
+        _collection(scene)
+    obj.location = (0.0, 0.0, float(height))
+    obj.is_shadow_catcher = True
+    obj.display_type = "WIRE"
+    mat = bpy.data.materials.get(GROUND_NAME)
+    if mat is None:
+        mat = bpy.data.materials.new(GROUND_NAME)
+        mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)
+    if not obj.data.materials:
+        obj.data.materials.append(mat)
+    return obj
+
+
+def apply_overlay(scene, height, visible):
+    """A wire grid at the ground's height for lining up the map's floor; never rendered."""
+    obj = bpy.data.objects.get(OVERLAY_NAME)
+    if obj is None or obj.type != "MESH":
+        obj = _object(scene, OVERLAY_NAME, _plane_mesh(OVERLAY_NAME, OVERLAY_SIZE, int(OVERLAY_SIZE)))
+    obj.location = (0.0, 0.0, float(height))
+    obj.display_type = "WIRE"
+    obj.show_in_front = True
+    obj.hide_render = True
+    obj.hide_select = True
+    obj.visible_camera = False
+    obj.hide_viewport = not visible
+    obj.hide_set(not visible)
+    return obj
+
+
+def set_overlay_visible(visible):
+    obj = bpy.data.objects.get(OVERLAY_NAME)
+    if obj is not None:
+        obj.hide_viewport = not visible
+        try:
+            obj.hide_set(not visible)
+        except RuntimeError:  # not in the current view layer
+            pass
+
+
+def set_ground_height(height):
+    for name in (GROUND_NAME, OVERLAY_NAME):
+        obj = bpy.data.objects.get(name)
+        if obj is not None:
+            obj.location.z = float(height)
+
+
+# --- the node group --------------------------------------------------------------------------
+
+def _copy_stage_node(nodes, stage, x):
+    kind = stage["kind"]
+    if kind == "mapping":
+        n = nodes.new("ShaderNodeMapping")
+        n.vector_type = stage.get("type", "POINT")
+        n.inputs["Location"].default_value = stage.get("location", (0, 0, 0))
+        n.inputs["Rotation"].default_value = stage.get("rotation", (0, 0, 0))
+        n.inputs["Scale"].default_value = stage.get("scale", (1, 1, 1))
+    elif kind == "vector_rotate":
+        n = nodes.new("ShaderNodeVectorRotate")
+        n.rotation_type = stage.get("type", "AXIS_ANGLE")
+        n.invert = bool(stage.get("invert", False))
+        n.inputs["Center"].default_value = stage.get("center", (0, 0, 0))
+        n.inputs["Axis"].default_value = stage.get("axis", (0, 0, 1))
+        n.inputs["Angle"].default_value = stage.get("angle", 0.0)
+        n.inputs["Rotation"].default_value = stage.get("rotation", (0, 0, 0))
+    else:
+        return None
+    n.location = (x, 0)
+    return n
+
+
+def _set_tex_mapping(env, stage):
+    tm = env.texture_mapping
+    tm.vector_type = stage.get("type", "POINT")
+    tm.translation = stage.get("location", (0, 0, 0))
+    tm.rotation = stage.get("rotation", (0, 0, 0))
+    tm.scale = stage.get("scale", (1, 1, 1))
+    mx, my, mz = stage.get("mapping", ("X", "Y", "Z"))
+    tm.mapping_x, tm.mapping_y, tm.mapping_z = mx, my, mz
+
+
+def _math(nodes, op, a=None, b=None, loc=(0, 0), use_clamp=False):
+    n = nodes.new("ShaderNodeMath")
+    n.operation = op
+    n.use_clamp = use_clamp
+    n.location = loc
+    if a is not None and not hasattr(a, "is_linked"):
+        n.inputs[0].default_value = a
+    if b is not None and not hasattr(b, "is_linked"):
+        n.inputs[1].default_value = b
+    return n
+
+
+def _vmath(nodes, op, loc=(0, 0)):
+    n = nodes.new("ShaderNodeVectorMath")
+    n.operation = op
+    n.location = loc
+    return n
+
+
+def _group_interface(group):
+    group.inputs.clear()
+    group.outputs.clear()
+    s = group.inputs.new("NodeSocketColor", "Albedo")
+    s.default_value = (0.8, 0.8, 0.8, 1.0)
+    s = group.inputs.new("NodeSocketColor", "Specular")
+    s.default_value = (1.0, 1.0, 1.0, 1.0)
+    s = group.inputs.new("NodeSocketFloatFactor", "Roughness")
+    s.default_value, s.min_value, s.max_value = 0.5, 0.0, 1.0
+    s = group.inputs.new("NodeSocketFloatFactor", "Mix")
+    s.default_value, s.min_value, s.max_value = 0.0, 0.0, 1.0
+    group.outputs.new("NodeSocketShader", "Shader")
+
+
+def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
+    """The "Prefiltered IBL" shader node group for one world's maps.
+
+    maps: {lobe_name: absolute path} with "diffuse", any "phong_<n>" and optionally "mirror"
+    (the source map itself).
+    Inputs Albedo, Specular, Roughness, Mix; output an Emission shader of strength 1 whose
+    colour is strength * ((1 - Mix) Albedo D(N) + Mix Specular P(R)), D the diffuse map at the
+    world normal, P the Phong maps at the world reflection vector, interpolated linearly in
+    log4(exponent) between the two maps that bracket the roughness's exponent.
+    """
+    group = bpy.data.node_groups.get(name)
+    if group is None or group.bl_idname != "ShaderNodeTree":
+        group = bpy.data.node_groups.new(name, "ShaderNodeTree")
+    group.nodes.clear()
+    _group_interface(group)
+    nodes, links = group.nodes, group.links
+    gin = nodes.new("NodeGroupInput")
+    gin.location = (-1600, 0)
+    gout = nodes.new("NodeGroupOutput")
+    gout.location = (900, 0)
+    geo = nodes.new("ShaderNodeNewGeometry")
+    geo.location = (-1600, 400)
+    coord = nodes.new("ShaderNodeTexCoord")
+    coord.location = (-1600, -400)
+    tex_stage = next((s for s in stages if s["kind"] == "tex_mapping"), None)
+    chain = [s for s in stages if s["kind"] != "tex_mapping"]
+
+    def lookup_vector(socket, y):
+        out = socket
+        for i, st in enumerate(chain):
+            n = _copy_stage_node(nodes, st, -1350 + 150 * i)
+            n.location.y = y
+            links.new(out, n.inputs["Vector"])
+            out = n.outputs["Vector"]
+        return out
+
+    def env_node(path, vector, y, label):
+        n = nodes.new("ShaderNodeTexEnvironment")
+        n.image = load_image(path, blend_path)
+        n.interpolation = "Linear"
+        n.projection = "EQUIRECTANGULAR"
+        n.label = label
+        n.location = (-700, y)
+        if tex_stage is not None:
+            _set_tex_mapping(n, tex_stage)
+        links.new(vector, n.inputs["Vector"])
+        return n
+
+    normal_vec = lookup_vector(geo.outputs["Normal"], 400)
+    refl_vec = lookup_vector(coord.outputs["Reflection"], -400)
+    diffuse = env_node(maps["diffuse"], normal_vec, 500, "diffuse")
+
+    # Phong maps on the log4(exponent) grid, mirror on top
+    levels = []
+    for lobe_name, path in maps.items():
+        if lobe_name.startswith("phong_"):
+            levels.append((math.log(float(lobes_mod.parse_lobe(lobe_name)), 4.0), lobe_name, path))
+    levels.sort()
+    if maps.get("mirror"):
+        levels.append((MIRROR_LEVEL, "mirror", maps["mirror"]))
+    spec_color = None
+    if levels:
+        # t = log4(max(1, (1/r^4 - 1)/2)) from the Roughness input (lobes.roughness_to_exponent)
+        r = _math(nodes, "MAXIMUM", None, 1e-3, (-1350, -800))
+        links.new(gin.outputs["Roughness"], r.inputs[0])
+        r4 = _math(nodes, "POWER", None, 4.0, (-1200, -800))
+        links.new(r.outputs[0], r4.inputs[0])
+        inv = _math(nodes, "DIVIDE", 1.0, None, (-1050, -800))
+        links.new(r4.outputs[0], inv.inputs[1])
+        n = _math(nodes, "MULTIPLY_ADD", None, 0.5, (-900, -800))
+        n.inputs[2].default_value = -0.5
+        links.new(inv.outputs[0], n.inputs[0])
+        n1 = _math(nodes, "MAXIMUM", None, 1.0, (-750, -800))
+        links.new(n.outputs[0], n1.inputs[0])
+        t = _math(nodes, "LOGARITHM", None, 4.0, (-600, -800))
+        links.new(n1.outputs[0], t.inputs[0])
+        y = -300
+        for i, (level, lobe_name, path) in enumerate(levels):
+            env = env_node(path, refl_vec, y - 250 * i, lobe_name)
+            if spec_color is None:
+                spec_color = env.outputs["Color"]
+                continue
+            prev = levels[i - 1][0]
+            rise = nodes.new("ShaderNodeMapRange")
+            rise.location = (-400, y - 250 * i)
+            rise.clamp = True
+            rise.inputs["From Min"].default_value = prev
+            rise.inputs["From Max"].default_value = level
+            rise.inputs["To Min"].default_value = 0.0
+            rise.inputs["To Max"].default_value = 1.0
+            links.new(t.outputs[0], rise.inputs["Value"])
+            # spec = spec + rise * (env - spec)
+            d = _vmath(nodes, "SUBTRACT", (-200, y - 250 * i))
+            links.new(env.outputs["Color"], d.inputs[0])
+            links.new(spec_color, d.inputs[1])
+            sc = _vmath(nodes, "SCALE", (-50, y - 250 * i))
+            links.new(d.outputs["Vector"], sc.inputs[0])
+            links.new(rise.outputs["Result"], sc.inputs["Scale"])
+            ad = _vmath(nodes, "ADD", (100, y - 250 * i))
+            links.new(spec_color, ad.inputs[0])
+            links.new(sc.outputs["Vector"], ad.inputs[1])
+            spec_color = ad.outputs["Vector"]
+    # colour = strength * (diff + Mix (spec - diff))
+    diff = _vmath(nodes, "MULTIPLY", (200, 300))
+    links.new(gin.outputs["Albedo"], diff.inputs[0])
+    links.new(diffuse.outputs["Color"], diff.inputs[1])
+    if spec_color is not None:
+        spec = _vmath(nodes, "MULTIPLY", (200, -300))
+        links.new(gin.outputs["Specular"], spec.inputs[0])
+        links.new(spec_color, spec.inputs[1])
+        dd = _vmath(nodes, "SUBTRACT", (350, 0))
+        links.new(spec.outputs["Vector"], dd.inputs[0])
+        links.new(diff.outputs["Vector"], dd.inputs[1])
+        sc = _vmath(nodes, "SCALE", (500, 0))
+        links.new(dd.outputs["Vector"], sc.inputs[0])
+        links.new(gin.outputs["Mix"], sc.inputs["Scale"])
+        total = _vmath(nodes, "ADD", (650, 0))
+        links.new(diff.outputs["Vector"], total.inputs[0])
+        links.new(sc.outputs["Vector"], total.inputs[1])
+        colour = total.outputs["Vector"]
+    else:
+        colour = diff.outputs["Vector"]
+    k = _vmath(nodes, "SCALE", (700, 200))
+    k.inputs["Scale"].default_value = float(strength)
+    links.new(colour, k.inputs[0])
+    emit = nodes.new("ShaderNodeEmission")
+    emit.location = (750, 0)
+    emit.inputs["Strength"].default_value = 1.0
+    links.new(k.outputs["Vector"], emit.inputs["Color"])
+    links.new(emit.outputs["Emission"], gout.inputs["Shader"])
+    group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
+    return group
+
+
+def make_preview_material(name, group, albedo=(0.8, 0.8, 0.8), specular=(1, 1, 1), roughness=0.5, mix=0.0):
+    """A material whose surface is the node group (for previews and tests)."""
+    mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    g = nt.nodes.new("ShaderNodeGroup")
+    g.node_tree = group
+    g.inputs["Albedo"].default_value = (*albedo, 1.0)
+    g.inputs["Specular"].default_value = (*specular, 1.0)
+    g.inputs["Roughness"].default_value = roughness
+    g.inputs["Mix"].default_value = mix
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.location = (300, 0)
+    nt.links.new(g.outputs["Shader"], out.inputs["Surface"])
+    return mat
+
+
+def restore(scene, world):
+    """Undo Apply: the original map back in the world; lamp, ground and overlay removed."""
+    settings = world.prefiltered_ibl
+    if world.use_nodes and world.node_tree is not None and settings.original_image:
+        original = bpy.data.images.get(settings.original_image)
+        try:
+            src = world_source.find_environment(describe(world.node_tree))
+            env = world.node_tree.nodes[src["env_node"]]
+            if original is not None and env.image is not None and env.image.name == settings.residual_image:
+                env.image = original
+        except world_source.SourceError:
+            pass
+    settings.residual_image = ""
+    for name in (SUN_NAME, GROUND_NAME, OVERLAY_NAME):
+        obj = bpy.data.objects.get(name)
+        if obj is not None:
+            bpy.data.objects.remove(obj, do_unlink=True)

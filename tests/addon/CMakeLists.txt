@@ -1,0 +1,32 @@
+# The Blender addon.
+#   addon    its bpy-free modules in plain Python (no Blender)
+#   blender  headless Blender 3.4: install the zip, Analyze / Prefilter / Apply, render and compare
+set(_addon_src ${PROJECT_SOURCE_DIR}/addon)
+if(NOT IBL_ADDON_ZIP)
+  set(IBL_ADDON_ZIP ${CMAKE_BINARY_DIR}/prefiltered_ibl.zip)
+endif()
+if(NOT IBL_BLENDER_DATA_DIR)
+  set(IBL_BLENDER_DATA_DIR /usr/share/blender/datafiles/studiolights/world)
+endif()
+
+add_test(NAME addon_logic
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_logic.py ${_addon_src})
+set_tests_properties(addon_logic PROPERTIES LABELS "addon" TIMEOUT 60)
+
+set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_addon.py)
+# sunrise: a sun (0.7 deg, 72% of the light); studio: a softbox the analysis takes as the
+# dominant light (6.3 deg, 67%); courtyard: no dominant light.
+foreach(spec "sunrise;sun" "studio;sun" "courtyard;nosun")
+  list(GET spec 0 _map)
+  list(GET spec 1 _case)
+  add_test(NAME addon_blender_${_map}
+           COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ${_case}
+                   --map ${IBL_BLENDER_DATA_DIR}/${_map}.exr --samples 128
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/blender_${_map})
+  set_tests_properties(addon_blender_${_map} PROPERTIES LABELS "blender" TIMEOUT 300)
+endforeach()
+add_test(NAME addon_blender_errors
+         COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case errors
+                 --map ${IBL_BLENDER_DATA_DIR}/sunrise.exr
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/blender_errors)
+set_tests_properties(addon_blender_errors PROPERTIES LABELS "blender" TIMEOUT 120)

@@ -1,0 +1,641 @@
+"""Runs inside headless Blender: installs the addon zip, clicks through the panel, renders, checks.
+
+    blender -b --factory-startup --python-exit-code 1 --python blender_addon_checks.py -- JOB.json
+
+JOB.json: {"case": "sun" | "nosun" | "errors", "zip": ..., "map": ..., "out": ..., "samples": N,
+           "size": N}. Writes OUT/results.json: {"checks": [{"name", "ok", "value", "limit",
+           "detail"}], ...}; the caller (test_blender_addon.py) prints it and fails on any
+"ok": false. Numbers, never pictures by eye: every render is a float EXR read back here.
+"""
+import json
+import math
+import os
+import sys
+import traceback
+
+import addon_utils
+import bpy
+import numpy as np
+import OpenImageIO as oiio
+from mathutils import Matrix, Vector
+
+ADDON = "prefiltered_ibl"
+JOB = json.load(open(sys.argv[sys.argv.index("--") + 1]))
+OUT = JOB["out"]
+CHECKS = []
+RESULTS = {"case": JOB["case"], "checks": CHECKS}
+
+
+def check(name, ok, value=None, limit=None, detail=""):
+    CHECKS.append({"name": name, "ok": bool(ok), "value": value, "limit": limit, "detail": detail})
+    print("%s %s value=%s limit=%s %s" % ("PASS" if ok else "FAIL", name, value, limit, detail))
+
+
+def install_addon():
+    bpy.ops.preferences.addon_install(filepath=JOB["zip"], overwrite=True)
+    addon_utils.enable(ADDON, default_set=True, handle_error=None)
+    mod = sys.modules.get(ADDON)
+    check("addon enabled", mod is not None and hasattr(bpy.types.World, "prefiltered_ibl"),
+          detail=getattr(mod, "__file__", ""))
+    lib = os.path.join(os.path.dirname(mod.__file__), "lib", "libibl_c.so")
+    check("zip carries lib/libibl_c.so", os.path.isfile(lib), detail=lib)
+    return mod
+
+
+# --- a recording stand-in for UILayout, so the panel's draw() runs headless ------------------
+
+class FakeLayout:
+    def __init__(self, log):
+        self.log = log
+        self.alert = False
+        self.enabled = True
+
+    def _child(self, *a, **k):
+        return FakeLayout(self.log)
+
+    row = column = box = split = column_flow = grid_flow = _child
+
+    def label(self, text="", icon="NONE", **k):
+        self.log.append(("label", text, icon))
+
+    def prop(self, data, prop, **k):
+        getattr(data, prop)  # the property must exist
+        self.log.append(("prop", prop))
+
+    def operator(self, idname, **k):
+        mod, name = idname.split(".")
+        getattr(getattr(bpy.ops, mod), name).get_rna_type()  # the operator must exist
+        self.log.append(("operator", idname))
+        return type("Props", (), {})()
+
+    def separator(self, **k):
+        pass
+
+
+class FakeContext:
+    def __init__(self):
+        self.scene = bpy.context.scene
+        self.world = bpy.context.scene.world
+
+
+def draw_panel():
+    from prefiltered_ibl import panels
+    log = []
+    panels.PREFILTEREDIBL_PT_world.draw(type("Self", (), {"layout": FakeLayout(log)})(), FakeContext())
+    return log
+
+
+def labels(log):
+    return [x[1] for x in log if x[0] == "label"]
+
+
+def call(op, **kw):
+    """An operator's result set, or the error text it reported (bpy raises on ERROR reports)."""
+    mod, name = op.split(".")
+    try:
+        return getattr(getattr(bpy.ops, mod), name)(**kw), ""
+    except RuntimeError as e:
+        return {"ERROR"}, str(e)
+
+
+# --- scene ----------------------------------------------------------------------------------
+
+def empty_scene():
+    scene = bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    return scene
+
+
+def make_world(map_path, rotation=(0.0, 0.0, 0.0), tex_rotation=(0.0, 0.0, 0.0)):
+    world = bpy.data.worlds.new("hdri")
+    bpy.context.scene.world = world
+    world.use_nodes = True
+    nt = world.node_tree
+    nt.nodes.clear()
+    tc = nt.nodes.new("ShaderNodeTexCoord")
+    mp = nt.nodes.new("ShaderNodeMapping")
+    mp.name = "Mapping"
+    mp.vector_type = "POINT"
+    mp.inputs["Rotation"].default_value = rotation
+    env = nt.nodes.new("ShaderNodeTexEnvironment")
+    env.image = bpy.data.images.load(map_path, check_existing=True)
+    env.texture_mapping.rotation = tex_rotation
+    bg = nt.nodes.new("ShaderNodeBackground")
+    out = nt.nodes.new("ShaderNodeOutputWorld")
+    nt.links.new(tc.outputs["Generated"], mp.inputs["Vector"])
+    nt.links.new(mp.outputs["Vector"], env.inputs["Vector"])
+    nt.links.new(env.outputs["Color"], bg.inputs["Color"])
+    nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
+    # Measured on sunrise.exr, 256 samples: AUTOMATIC finds the sun; MANUAL at resolution 1024
+    # leaves fireflies (pixels up to 30x the mean)
+    world.cycles.sampling_method = "AUTOMATIC"
+    return world
+
+
+def env_node(world):
+    return next(n for n in world.node_tree.nodes if n.type == "TEX_ENVIRONMENT")
+
+
+def setup_render(scene, size, samples, transparent=False, seed=1):
+    scene.render.engine = "CYCLES"
+    c = scene.cycles
+    c.device = "CPU"
+    c.samples = samples
+    c.use_adaptive_sampling = False
+    c.use_denoising = False  # Debian's Blender has no OpenImageDenoise
+    c.seed = seed
+    c.max_bounces = 1
+    c.diffuse_bounces = 1
+    c.caustics_reflective = False
+    c.caustics_refractive = False
+    c.sample_clamp_direct = 0.0
+    c.sample_clamp_indirect = 0.0
+    scene.render.resolution_x = size
+    scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = transparent
+    scene.render.use_compositing = False
+    scene.render.use_sequencer = False
+    v = scene.view_settings
+    v.view_transform = "Standard"
+    v.look = "None"
+    v.exposure = 0.0
+    v.gamma = 1.0
+    s = scene.render.image_settings
+    s.file_format = "OPEN_EXR_MULTILAYER"
+    s.color_depth = "32"
+    s.exr_codec = "ZIP"
+    scene.view_layers[0].use_pass_normal = True
+
+
+def render(scene, name):
+    path = os.path.join(OUT, name + ".exr")
+    if os.path.exists(path):
+        os.remove(path)
+    scene.render.filepath = path
+    bpy.ops.render.render(write_still=True)
+    inp = oiio.ImageInput.open(path)
+    spec = inp.spec()
+    px = inp.read_image(format=oiio.FLOAT).reshape(spec.height, spec.width, spec.nchannels)
+    inp.close()
+    names = list(spec.channelnames)
+
+    def chans(prefix, comps):
+        idx = []
+        for c in comps:
+            full = [i for i, n in enumerate(names) if n.endswith(prefix + "." + c)]
+            idx.append(full[0])
+        return px[:, :, idx]
+    out = {"rgb": chans("Combined", "RGB"), "alpha": chans("Combined", "A")[:, :, 0]}
+    try:
+        out["normal"] = chans("Normal", "XYZ")
+    except IndexError:
+        pass
+    return out
+
+
+def look_matrix(position, forward):
+    f = Vector(forward).normalized()
+    hint = Vector((0, 0, 1)) if abs(f.z) < 0.99 else Vector((0, 1, 0))
+    right = f.cross(hint).normalized()
+    up = right.cross(f)
+    back = -f
+    m = Matrix(((right.x, up.x, back.x, position[0]), (right.y, up.y, back.y, position[1]),
+                (right.z, up.z, back.z, position[2]), (0, 0, 0, 1)))
+    return m
+
+
+def camera(scene, name="cam"):
+    cam = bpy.data.objects.get(name)
+    if cam is None:
+        cam = bpy.data.objects.new(name, bpy.data.cameras.new(name))
+        scene.collection.objects.link(cam)
+    scene.camera = cam
+    return cam
+
+
+def luminance(rgb):
+    return 0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2]
+
+
+# --- the checks -----------------------------------------------------------------------------
+
+def sun_in_render(scene, world, lamp, label, size=64):
+    """Render the ORIGINAL world along the lamp's direction toward the sun; the sun's
+    luminance centroid must be at the image centre. Returns the angle off-centre in degrees."""
+    fov_deg = max(8.0, 4.0 * math.degrees(lamp.data.angle))
+    s = world.prefiltered_ibl
+    env = env_node(world)
+    shown = env.image
+    original = bpy.data.images[s.original_image] if s.original_image else shown
+    env.image = original
+    hidden = []
+    for obj in scene.objects:
+        if obj.type != "CAMERA" and not obj.hide_render:
+            obj.hide_render = True
+            hidden.append(obj)
+    setup_render(scene, size, 1)
+    scene.cycles.filter_width = 0.01
+    scene.cycles.max_bounces = 0
+    sampling = world.cycles.sampling_method
+    world.cycles.sampling_method = "NONE"  # camera rays only: skip the importance map (seconds)
+    cam = camera(scene, "sun_cam")
+    cam.data.type = "PERSP"
+    cam.data.sensor_fit = "HORIZONTAL"
+    cam.data.angle = math.radians(fov_deg)
+    toward_sun = lamp.matrix_world.to_3x3() @ Vector((0, 0, 1))
+    cam.matrix_world = look_matrix((0, 0, 0), toward_sun)
+    img = render(scene, "sun_view_" + label)
+    world.cycles.sampling_method = sampling
+    env.image = shown
+    for obj in hidden:
+        obj.hide_render = False
+    # The light's direction in the render as the analysis defines it: the energy-weighted
+    # mean direction of the excess over the surrounding sky (here the median of the image's
+    # border), each pixel weighted by its solid angle.
+    lum = luminance(img["rgb"]).astype(np.float64)
+    peak = float(lum.max())
+    border = np.concatenate([lum[0], lum[-1], lum[:, 0], lum[:, -1]])
+    excess = np.maximum(lum - np.median(border), 0.0)
+    t = math.tan(math.radians(fov_deg) / 2.0)
+    c = (np.arange(size) + 0.5) / size * 2.0 - 1.0
+    px, py = np.meshgrid(c * t, -c * t)  # image x right, y up (rows from the top)
+    v = np.stack([px, py, -np.ones_like(px)], axis=-1)
+    r = np.linalg.norm(v, axis=-1)
+    w = excess / r ** 3  # solid angle of a pixel of the image plane at distance 1
+    mean = (v / r[..., None] * w[..., None]).sum(axis=(0, 1))
+    off = math.degrees(math.acos(min(1.0, -mean[2] / np.linalg.norm(mean))))
+    return off, peak
+
+
+def sphere(scene, name, material, radius=1.0):
+    mesh = bpy.data.meshes.new(name)
+    import bmesh
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=128, v_segments=64, radius=radius)
+    bm.to_mesh(mesh)
+    bm.free()
+    for p in mesh.polygons:
+        p.use_smooth = True
+    obj = bpy.data.objects.new(name, mesh)
+    scene.collection.objects.link(obj)
+    obj.data.materials.append(material)
+    return obj
+
+
+def white_diffuse():
+    mat = bpy.data.materials.new("white_diffuse")
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    d = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    d.inputs["Color"].default_value = (1, 1, 1, 1)
+    d.inputs["Roughness"].default_value = 0.0
+    o = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(d.outputs["BSDF"], o.inputs["Surface"])
+    return mat
+
+
+def ortho_camera(scene, direction):
+    cam = camera(scene, "ortho_cam")
+    cam.data.type = "ORTHO"
+    cam.data.ortho_scale = 2.2
+    d = Vector(direction).normalized()
+    cam.matrix_world = look_matrix(tuple(5 * d), -d)
+    return cam
+
+
+def block_compare(a, b, mask, block=8):
+    """Max and mean relative difference of block means (blocks wholly on the sphere)."""
+    h, w = mask.shape
+    rel = []
+    for y in range(0, h - block + 1, block):
+        for x in range(0, w - block + 1, block):
+            m = mask[y:y + block, x:x + block]
+            if not m.all():
+                continue
+            la = luminance(a[y:y + block, x:x + block]).mean()
+            lb = luminance(b[y:y + block, x:x + block]).mean()
+            rel.append(abs(lb - la) / max(la, 1e-9))
+    rel = np.array(rel)
+    return float(rel.max()), float(rel.mean()), len(rel)
+
+
+def read_map(path):
+    inp = oiio.ImageInput.open(path)
+    spec = inp.spec()
+    px = inp.read_image(format=oiio.FLOAT).reshape(spec.height, spec.width, spec.nchannels)[:, :, :3]
+    inp.close()
+    return px
+
+
+def bilinear_lookup(px, dirs):
+    """Cycles' Linear lookup of an equirect map (Blender convention) along unit dirs (N,3)."""
+    h, w, _ = px.shape
+    x, y, z = dirs[:, 0], dirs[:, 1], dirs[:, 2]
+    u = 0.5 - np.arctan2(y, x) / (2 * np.pi)
+    v = 0.5 + np.arcsin(np.clip(z / np.linalg.norm(dirs, axis=1), -1, 1)) / np.pi
+    fx = u * w - 0.5
+    fy = (1.0 - v) * h - 0.5  # rows from the top
+    x0 = np.floor(fx).astype(int)
+    y0 = np.floor(fy).astype(int)
+    tx = (fx - x0)[:, None]
+    ty = (fy - y0)[:, None]
+
+    def at(ix, iy):
+        return px[np.clip(iy, 0, h - 1), np.mod(ix, w)]
+    return ((1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0))
+            + ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1)))
+
+
+def node_group_check(scene, world, label, mix, roughness, view_dir, ibl):
+    """Render a sphere shaded by the "Prefiltered IBL" group (1 sample, Emission) and compare
+    each pixel with the core's maps looked up at that pixel's world normal / reflection,
+    through the world's rotation."""
+    from prefiltered_ibl import lobes, paths, rotation, scene_setup
+    s = world.prefiltered_ibl
+    a = s.analysis()
+    p = s.prefilter_result()
+    stages = a["stages"]
+    strength = a["strength"]
+    group = bpy.data.node_groups[scene_setup.GROUP_NAME]
+    mat = scene_setup.make_preview_material("ibl_preview_" + label, group, albedo=(1, 1, 1),
+                                           specular=(1, 1, 1), roughness=roughness, mix=mix)
+    obj = sphere(scene, "group_sphere_" + label, mat)
+    setup_render(scene, JOB.get("size", 64), 1, transparent=True)
+    scene.cycles.filter_width = 0.01
+    ortho_camera(scene, view_dir)
+    sampling = world.cycles.sampling_method
+    world.cycles.sampling_method = "NONE"  # an Emission shader: no light is sampled
+    img = render(scene, "group_" + label)
+    world.cycles.sampling_method = sampling
+    bpy.data.objects.remove(obj, do_unlink=True)
+    mask = img["alpha"] > 0.999
+    n = img["normal"][mask].astype(np.float64)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    blend = bpy.data.filepath
+    if mix == 0.0:
+        lookup = n
+        mp = read_map(paths.from_blender_path(p["maps"]["diffuse"], blend))
+    else:
+        vdir = np.array(view_dir, dtype=np.float64) / np.linalg.norm(view_dir)  # toward the camera
+        lookup = 2 * (n @ vdir)[:, None] * n - vdir
+        lobe = lobes.lobe_name(lobes.lobe_for_roughness(roughness))
+        mp = read_map(paths.from_blender_path(p["maps"][lobe], blend))
+    mapped = np.array([rotation.world_to_map(stages, tuple(d)) for d in lookup])
+    expected = strength * bilinear_lookup(mp, mapped)
+    got = img["rgb"][mask]
+    err = np.abs(got - expected)
+    scale = float(np.abs(expected).max())
+    rel = err / np.maximum(np.abs(expected), 1e-3 * scale)
+    # the 1-texel silhouette interpolates normals across the rim: judge its pixels apart
+    return {"pixels": int(mask.sum()), "max_rel": float(np.percentile(rel, 99)),
+            "mean_rel": float(rel.mean()), "max_abs_of_peak": float(err.max() / scale),
+            "mean_value": float(luminance(got).mean()), "render": img, "mask": mask}
+
+
+def sphere_compare(scene, world, view_dir, samples, label, group_img=None):
+    """White diffuse sphere: Cycles with the original world vs residual world + Sun lamp."""
+    s = world.prefiltered_ibl
+    env = env_node(world)
+    residual_img = env.image
+    lamp = bpy.data.objects.get("IBL Sun")
+    ground = bpy.data.objects.get("IBL Ground")
+    if ground is not None:
+        ground.hide_render = True
+    obj = sphere(scene, "diffuse_sphere_" + label, white_diffuse())
+    setup_render(scene, JOB.get("size", 64), samples, transparent=True)
+    scene.cycles.filter_width = 1.5
+    ortho_camera(scene, view_dir)
+    # A: the original map lights it, in a world of its own (Cycles builds the world's
+    # importance map per world: swapping the image in place would keep the residual's)
+    original_world = world.copy()
+    if s.original_image:
+        env_node(original_world).image = bpy.data.images[s.original_image]
+    scene.world = original_world
+    if lamp is not None:
+        lamp.hide_render = True
+    a = render(scene, "sphere_original_" + label)
+    # B: the residual and the lamp
+    scene.world = world
+    bpy.data.worlds.remove(original_world)
+    if lamp is not None:
+        lamp.hide_render = False
+    scene.cycles.seed = 2
+    b = render(scene, "sphere_split_" + label)
+    bpy.data.objects.remove(obj, do_unlink=True)
+    if ground is not None:
+        ground.hide_render = False
+    mask = (a["alpha"] > 0.999) & (b["alpha"] > 0.999)
+    mx, mean, nblocks = block_compare(a["rgb"], b["rgb"], mask)
+    la, lb = luminance(a["rgb"])[mask].mean(), luminance(b["rgb"])[mask].mean()
+    return {"block_max": mx, "block_mean": mean, "blocks": nblocks,
+            "mean_original": float(la), "mean_split": float(lb),
+            "mean_rel": float(abs(lb - la) / la), "original": a}
+
+
+def case_click_through(map_path, sun_expected):
+    install_addon()
+    scene = empty_scene()
+    world = make_world(map_path)
+    s = world.prefiltered_ibl
+    blend = os.path.join(OUT, "scene.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    # a material whose roughness asks for a Phong map (0.3 -> exponent 61 -> 64)
+    mat = bpy.data.materials.new("shiny")
+    mat.use_nodes = True
+    mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.3
+    holder = sphere(scene, "shiny_sphere", mat, radius=0.5)
+    holder.location = (0, 0, -20)
+    holder.hide_render = True  # it only asks for its lobe
+    s.extra_roughness = "0.5"
+
+    log = draw_panel()
+    check("panel draws before Analyze", any(x == ("operator", "prefiltered_ibl.analyze") for x in log),
+          detail="; ".join(labels(log))[:300])
+
+    res, err = call("prefiltered_ibl.analyze")
+    check("Analyze finished", res == {"FINISHED"}, detail=err)
+    a = s.analysis()
+    check("Analyze: dominant light %s" % ("yes" if sun_expected else "no"),
+          a is not None and a["has_sun"] == sun_expected,
+          value=None if a is None else a["share"], detail=None if a is None else a["reason"])
+    log = draw_panel()
+    want = "Dominant light: yes" if sun_expected else "Dominant light: none"
+    check("panel shows the analysis", any(t.startswith(want) for t in labels(log)),
+          detail="; ".join(labels(log))[:400])
+
+    res, err = call("prefiltered_ibl.prefilter")
+    check("Prefilter finished", res == {"FINISHED"}, detail=err)
+    p = s.prefilter_result()
+    check("Prefilter made diffuse, phong_4, phong_64",
+          p is not None and sorted(p["maps"]) == ["diffuse", "phong_4", "phong_64"],
+          value=None if p is None else sorted(p["maps"]))
+    check("map paths are relative to the .blend",
+          p is not None and all(v.startswith("//") for v in p["maps"].values()),
+          detail=str(p and list(p["maps"].values())))
+    res, err = call("prefiltered_ibl.prefilter")
+    p2 = s.prefilter_result()
+    check("Prefilter again reuses every map (content hash)",
+          res == {"FINISHED"} and p2["made"] == [] and len(p2["reused"]) == 3,
+          value={"made": p2["made"], "reused": p2["reused"]})
+
+    res, err = call("prefiltered_ibl.apply")
+    check("Apply finished", res == {"FINISHED"}, detail=err)
+    lamp = bpy.data.objects.get("IBL Sun")
+    env = env_node(world)
+    ground = bpy.data.objects.get("IBL Ground")
+    overlay = bpy.data.objects.get("IBL Floor Overlay")
+    check("ground plane is a shadow catcher", ground is not None and ground.is_shadow_catcher)
+    s.ground_height = -1.0
+    check("ground height follows the setting", ground is not None and abs(ground.location.z + 1.0) < 1e-6,
+          value=None if ground is None else ground.location.z)
+    s.ground_height = 0.0
+    s.show_floor_overlay = False
+    hidden = overlay is not None and overlay.hide_viewport
+    s.show_floor_overlay = True
+    check("floor overlay toggles and never renders",
+          overlay is not None and hidden and not overlay.hide_viewport and overlay.hide_render)
+    check("node group exists", "Prefiltered IBL" in bpy.data.node_groups)
+    if sun_expected:
+        check("Sun lamp exists", lamp is not None and lamp.data.type == "SUN")
+        check("world uses the residual, by a relative path",
+              env.image.name == s.residual_image and env.image.filepath.startswith("//"),
+              detail=env.image.filepath)
+        e = [lamp.data.energy * c for c in lamp.data.color]
+        err = max(abs(x - y) / y for x, y in zip(e, a["irradiance"]))
+        check("lamp strength * colour = E_sun", err < 1e-5, value=err, limit=1e-5)
+        check("lamp angle = 2 half-angle", abs(lamp.data.angle - 2 * a["half_angle"]) < 1e-6,
+              value=math.degrees(lamp.data.angle))
+    else:
+        check("no Sun lamp without a dominant light", lamp is None)
+        check("world keeps the original map", env.image.filepath == bpy.data.images.load(
+            map_path, check_existing=True).filepath)
+    bpy.ops.wm.save_mainfile()
+    return scene, world, s, a, lamp
+
+
+def case_sun():
+    scene, world, s, a, lamp = case_click_through(JOB["map"], True)
+    RESULTS["lamp"] = {"energy": lamp.data.energy, "color": list(lamp.data.color),
+                       "angle_deg": math.degrees(lamp.data.angle),
+                       "direction": list(s.sun_world_direction)}
+    RESULTS["analysis"] = {k: a[k] for k in ("direction", "half_angle", "irradiance", "share")}
+    # the light found in a render along the lamp (see sun_in_render) against the analysis.s
+    # energy-weighted direction, to a tenth of a degree (a texel of the 1024-wide map is 0.35)
+    limit = 0.1
+    ang, peak = sun_in_render(scene, world, lamp, "plain")
+    check("Sun lamp points at the map's sun (render along it)", ang < limit, value=ang, limit=limit,
+          detail="degrees off the image centre; sun peak %.3g" % peak)
+
+    # the 2% comparison: from the side, so lit, terminator and shadowed side are all seen
+    sun = Vector(s.sun_world_direction)
+    view = (sun + Vector((0, 0, 0.3)).cross(sun).normalized() * 1.2).normalized()
+    cmp_ = sphere_compare(scene, world, tuple(view), JOB["samples"], "sun")
+    RESULTS["sphere_compare"] = {k: v for k, v in cmp_.items() if k != "original"}
+    check("diffuse sphere: sun + residual within 2% of the original world (8x8-pixel blocks)",
+          cmp_["block_max"] <= 0.02, value=cmp_["block_max"], limit=0.02,
+          detail="mean of blocks %.4f over %d blocks, whole-sphere mean %.4f" % (
+              cmp_["block_mean"], cmp_["blocks"], cmp_["mean_rel"]))
+
+    g = node_group_check(scene, world, "diffuse", 0.0, 0.5, tuple(view), None)
+    check("node group diffuse = core's diffuse map at the world normal", g["max_rel"] < 0.005,
+          value=g["max_rel"], limit=0.005,
+          detail="99th percentile of relative error over %d pixels, mean %.2e, max %.2e of peak" % (
+              g["pixels"], g["mean_rel"], g["max_abs_of_peak"]))
+    # the noise-free group against Cycles' many-sample render of the original world
+    cmp_g = block_compare(cmp_["original"]["rgb"], g["render"]["rgb"],
+                          (cmp_["original"]["alpha"] > 0.999) & g["mask"])
+    check("node group diffuse within 2% of Cycles lit by the original world", cmp_g[0] <= 0.02,
+          value=cmp_g[0], limit=0.02, detail="block mean %.4f" % cmp_g[1])
+
+    # a rotation in the world's Mapping node (and the texture's own mapping) moves the lamp
+    mp = world.node_tree.nodes["Mapping"]
+    mp.inputs["Rotation"].default_value = (math.radians(20), math.radians(-15), math.radians(100))
+    env_node(world).texture_mapping.rotation = (0.0, 0.0, math.radians(30))
+    before = Vector(s.sun_world_direction)
+    res, err = call("prefiltered_ibl.apply")
+    check("Apply after rotating the world", res == {"FINISHED"}, detail=err)
+    after = Vector(s.sun_world_direction)
+    moved = math.degrees(before.angle(after))
+    ang, _ = sun_in_render(scene, world, lamp, "rotated")
+    check("rotated world: Sun lamp points at the map's sun", ang < limit and moved > 10, value=ang,
+          limit=limit, detail="the lamp moved %.1f degrees" % moved)
+    from prefiltered_ibl import lobes
+    # exactly on the exponent-64 grid point, so the group uses that map alone
+    g = node_group_check(scene, world, "rotated_phong", 1.0, lobes.exponent_to_roughness(64.0),
+                         tuple(view), None)
+    check("rotated world: node group Phong 64 = core's map at the reflection vector",
+          g["max_rel"] < 0.01, value=g["max_rel"], limit=0.01,
+          detail="99th percentile over %d pixels, mean %.2e, max %.2e of peak" % (
+              g["pixels"], g["mean_rel"], g["max_abs_of_peak"]))
+    g = node_group_check(scene, world, "rotated_diffuse", 0.0, 0.5, tuple(view), None)
+    check("rotated world: node group diffuse = core's map at the world normal",
+          g["max_rel"] < 0.005, value=g["max_rel"], limit=0.005,
+          detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
+
+
+def case_nosun():
+    scene, world, s, a, lamp = case_click_through(JOB["map"], False)
+    view = (0.6, -0.7, 0.4)
+    g = node_group_check(scene, world, "diffuse", 0.0, 0.5, view, None)
+    check("node group diffuse = core's diffuse map at the world normal", g["max_rel"] < 0.005,
+          value=g["max_rel"], limit=0.005,
+          detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
+    from prefiltered_ibl import lobes
+    g = node_group_check(scene, world, "phong4", 1.0, lobes.exponent_to_roughness(4.0), view, None)
+    check("node group Phong 4 = core's map at the reflection vector", g["max_rel"] < 0.005,
+          value=g["max_rel"], limit=0.005,
+          detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
+
+
+def case_errors():
+    """A missing or mismatched library, an unreadable image, an unsaved .blend: reports, no crash."""
+    mod = install_addon()
+    from prefiltered_ibl import operators
+    scene = empty_scene()
+    world = make_world(JOB["map"])
+    for label, path in (("missing", os.path.join(OUT, "no_such_dir", "libibl_c.so")),
+                        ("mismatched", JOB["wrong_library"])):
+        os.environ["IBL_C_LIBRARY"] = path
+        operators.reset_library()
+        log = draw_panel()
+        check("%s library: panel says so" % label,
+              any(t == "Native library unavailable" for t in labels(log)),
+              detail="; ".join(labels(log))[:300])
+        res, err = call("prefiltered_ibl.analyze")
+        check("%s library: Analyze reports it" % label,
+              res == {"ERROR"} and "library" in err.lower(), detail=err[:300])
+    del os.environ["IBL_C_LIBRARY"]
+    operators.reset_library()
+    ok, text = operators.library_status()
+    check("real library loads again", ok, detail=text)
+    res, err = call("prefiltered_ibl.prefilter")
+    check("unsaved .blend: Prefilter reports it", res == {"ERROR"} and "save" in err.lower(), detail=err)
+    bad = os.path.join(OUT, "not_an_image.exr")
+    with open(bad, "w") as f:
+        f.write("this is not an EXR file\n")
+    env_node(world).image = bpy.data.images.load(bad, check_existing=True)
+    res, err = call("prefiltered_ibl.analyze")
+    check("unreadable image: Analyze reports it", res == {"ERROR"} and len(err) > 0, detail=err[:300])
+    s = world.prefiltered_ibl
+    s.source = "FILE"
+    s.filepath = os.path.join(OUT, "missing.exr")
+    res, err = call("prefiltered_ibl.analyze")
+    check("missing file: Analyze reports it", res == {"ERROR"} and "does not exist" in err, detail=err[:300])
+    log = draw_panel()
+    check("panel draws after the errors", len(log) > 5)
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    try:
+        {"sun": case_sun, "nosun": case_nosun, "errors": case_errors}[JOB["case"]]()
+    except Exception:
+        check("no exception", False, detail=traceback.format_exc()[-2000:])
+    with open(os.path.join(OUT, "results.json"), "w") as f:
+        json.dump(RESULTS, f, indent=2, default=str)
+
+
+main()

@@ -1,0 +1,91 @@
+"""The addon in headless Blender 3.4: install the zip, click through the panel, render, compare.
+
+    /usr/bin/python3 test_blender_addon.py --zip build/prefiltered_ibl.zip --case sun \
+        --map .../sunrise.exr --out build/tests/addon/sun [--samples 256]
+
+Runs blender_addon_checks.py inside `blender -b --factory-startup` with a fresh user scripts
+folder (so the zip is really installed), then prints every check and exits non-zero if one
+failed, Blender failed, or it wrote no results.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+sys.dont_write_bytecode = True
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--zip", required=True)
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors"])
+    ap.add_argument("--map", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--size", type=int, default=64)
+    ap.add_argument("--wrong-library", default="/lib/x86_64-linux-gnu/libm.so.6")
+    ap.add_argument("--blender", default=shutil.which("blender") or "blender")
+    args = ap.parse_args()
+    for p in (args.zip, args.map):
+        if not os.path.isfile(p):
+            sys.stderr.write("FAIL: %s does not exist\n" % p)
+            return 1
+    out = os.path.abspath(args.out)
+    shutil.rmtree(out, ignore_errors=True)  # never read a stale render or reuse old maps
+    os.makedirs(out)
+    user = os.path.join(out, "user_scripts")
+    os.makedirs(os.path.join(user, "addons"))
+    job = {"case": args.case, "zip": os.path.abspath(args.zip), "map": os.path.abspath(args.map),
+           "out": out, "samples": args.samples, "size": args.size,
+           "wrong_library": args.wrong_library}
+    job_path = os.path.join(out, "job.json")
+    with open(job_path, "w") as f:
+        json.dump(job, f, indent=2)
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "blender_addon_checks.py")
+    env = dict(os.environ)
+    env["BLENDER_USER_SCRIPTS"] = user
+    env.pop("IBL_C_LIBRARY", None)
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    cmd = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
+           "--", job_path]
+    start = time.monotonic()
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    elapsed = time.monotonic() - start
+    with open(os.path.join(out, "blender.log"), "w") as f:
+        f.write(res.stdout)
+        f.write(res.stderr)
+    results_path = os.path.join(out, "results.json")
+    if not os.path.isfile(results_path):
+        sys.stderr.write("FAIL: Blender (exit %d) wrote no results\n%s\n%s\n" % (
+            res.returncode, res.stdout[-3000:], res.stderr[-3000:]))
+        return 1
+    with open(results_path) as f:
+        results = json.load(f)
+    failed = 0
+    for c in results["checks"]:
+        failed += not c["ok"]
+        line = "%s  %s" % ("PASS" if c["ok"] else "FAIL", c["name"])
+        if c.get("value") is not None:
+            v = c["value"]
+            line += "  value %s" % (("%.4g" % v) if isinstance(v, float) else v)
+        if c.get("limit") is not None:
+            line += "  limit %s" % c["limit"]
+        if c.get("detail"):
+            line += "  (%s)" % c["detail"]
+        print(line)
+    print("Blender ran %.1f s, exit %d" % (elapsed, res.returncode))
+    if res.returncode != 0:
+        sys.stderr.write("FAIL: blender exited %d\n%s\n" % (res.returncode, res.stderr[-3000:]))
+        return 1
+    if not results["checks"]:
+        sys.stderr.write("FAIL: no checks ran\n")
+        return 1
+    print("%d passed, %d failed" % (len(results["checks"]) - failed, failed))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
