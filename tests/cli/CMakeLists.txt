@@ -24,3 +24,10 @@ add_test(NAME cli_analyze_blender_data
 set_tests_properties(cli_analyze_blender_data PROPERTIES
                      LABELS "cli;blender-data" SKIP_RETURN_CODE 77 TIMEOUT 300
                      ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME cli_render
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_render.py
+                 --ibl $<TARGET_FILE:ibl> --examples ${PROJECT_SOURCE_DIR}/examples
+                 --scratch ${CMAKE_CURRENT_BINARY_DIR}/render_scratch)
+set_tests_properties(cli_render PROPERTIES LABELS "cli" TIMEOUT 300
+                     ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
