@@ -51,7 +51,11 @@ def library():
             path = native.default_library_path()
         except Exception:
             pass
-        _library_error = "native library %s: %s" % (path or "(unknown path)", error_text(e))
+        text = error_text(e)
+        if path and path in text:
+            _library_error = "native library: " + text
+        else:
+            _library_error = "native library %s: %s" % (path or "(unknown path)", text)
         raise LibraryUnavailable(_library_error)
     return _library
 

@@ -30,3 +30,12 @@ add_test(NAME addon_blender_errors
                  --map ${IBL_BLENDER_DATA_DIR}/sunrise.exr
                  --out ${CMAKE_CURRENT_BINARY_DIR}/blender_errors)
 set_tests_properties(addon_blender_errors PROPERTIES LABELS "blender" TIMEOUT 120)
+
+# The same bpy-free pipeline with the real native library, still without Blender.
+if(TARGET ibl_c)
+  add_test(NAME addon_pipeline_native
+           COMMAND ${CMAKE_COMMAND} -E env IBL_C_LIBRARY=$<TARGET_FILE:ibl_c>
+                   ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline_native.py ${_addon_src}
+                   ${IBL_BLENDER_DATA_DIR}/sunrise.exr ${CMAKE_CURRENT_BINARY_DIR}/pipeline_native)
+  set_tests_properties(addon_pipeline_native PROPERTIES LABELS "addon" TIMEOUT 120)
+endif()
