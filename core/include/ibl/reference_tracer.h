@@ -1,0 +1,52 @@
+// A brute-force path tracer of the same scenes, as the independent reference the fast
+// tracer (tracer.h) is measured against: no prefiltering, no sun split, the input map's
+// texels as the only light, light bouncing between objects, and the floor's ratio by many
+// samples.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ibl/envmap.h"
+#include "ibl/progress.h"
+#include "ibl/scene.h"
+
+namespace ibl {
+
+struct ReferenceSettings {
+  int samples = 1024;       // paths per object pixel, spread over the pixel's area
+  int max_bounces = 3;      // surface interactions per path
+  int floor_samples = 4096; // per strategy, for the floor's ratio
+  std::uint32_t seed = 7;
+};
+
+struct ReferenceResult {
+  int width = 0;
+  int height = 0;
+  std::vector<Rgb> linear;  // row 0 at the top
+  // What the pixel centre's ray sees first: an object index, kFloor or kBackground.
+  std::vector<int> object;
+  static constexpr int kBackground = -1;
+  static constexpr int kFloor = -2;
+  double seconds = 0;
+};
+
+// Per pixel (what the pixel centre's ray sees decides the kind):
+//  - background: the input map (bilinear, as the fast tracer);
+//  - an object: paths through points spread over the pixel (Sobol), path tracing with the material as a BRDF whose integrand is the seed's
+//      k(w) = (1 - mix) albedo max(0, n.w) / pi + mix spec (n+1)/2pi max(0, r.w)^n, n.w > 0
+//    (the mirror follows r). At each vertex one map sample (EnvSampler, pdf p_e) and one
+//    material sample (the mixture: cosine with probability 1 - mix, Phong otherwise, pdf p_m)
+//    are combined by the balance heuristic: L k / (p_e + p_m) for each that escapes (Veach
+//    1997, 9.2); a material sample that hits an object continues the path with weight k/p_m.
+//    Map radiance is the texel value (lookup_nearest: the piecewise-constant map the
+//    sampler's pdf describes).
+//  - the floor: background * ratio, the ratio of shadow_catcher.h with the whole input map
+//    as the environment (the sun stays in its texels) and floor_samples per strategy.
+// Environment rotation and intensity as in the fast tracer. Parallel, deterministic,
+// cancellable.
+ReferenceResult render_reference(const Scene& scene, const EnvMap& input,
+                                 const ReferenceSettings& settings = {},
+                                 const ProgressFn& progress = {});
+
+}  // namespace ibl
