@@ -258,10 +258,39 @@ class Floor {
       return sc->occluded(Ray{sh->from_map(o), sh->from_map(d)}, 0, t_max);
     };
     catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs);
+    has_sun_ = lighting.has_sun;
+    sun_dir_ = shader.from_map(sun.direction).normalized();
+    sun_half_angle_ = sun.half_angle;
+    for (const SceneObject& o : scene.objects) {
+      const Bounds b = o.shape->bounds();
+      const Vec3 c = b.center();
+      bounds_.push_back({c, (b.hi - b.lo).length() * 0.5});
+    }
+  }
+
+  // Whether some object could block a ray from p that the catcher traces: its bounding
+  // sphere meets the sun's cone, or lies within the occlusion distance. Where nothing can,
+  // the catcher's ratio is exactly 1 (its sums are equal when no ray is blocked), so the
+  // shortcut changes no pixel and skips most of the floor.
+  bool may_be_occluded(const Vec3& p) const {
+    const FloorSpec& f = scene_.floor;
+    for (const BoundingSphere& b : bounds_) {
+      if (!std::isfinite(b.radius)) return true;
+      const Vec3 d = b.center - p;
+      const double dist = d.length();
+      if (dist <= b.radius) return true;
+      if (f.occlusion && dist - b.radius < f.occlusion_distance) return true;
+      if (f.shadows && has_sun_) {
+        const double angle = std::acos(std::max(-1.0, std::min(1.0, d.dot(sun_dir_) / dist)));
+        if (angle <= sun_half_angle_ + std::asin(b.radius / dist) + 1e-9) return true;
+      }
+    }
+    return false;
   }
 
   Rgb ratio(const Vec3& p, std::uint32_t seed) const {
     if (!enabled_) return Rgb(1, 1, 1);
+    if (!may_be_occluded(p)) return Rgb(1, 1, 1);
     const CatcherSample c = catcher_->evaluate(shader_.to_map(p), seed);
     const FloorSpec& f = scene_.floor;
     const double v = f.shadows ? c.sun_visibility : 1.0;
@@ -279,6 +308,14 @@ class Floor {
   const Shader& shader_;
   bool enabled_ = false;
   std::optional<ShadowCatcher> catcher_;
+  struct BoundingSphere {
+    Vec3 center;
+    double radius;
+  };
+  std::vector<BoundingSphere> bounds_;
+  bool has_sun_ = false;
+  Vec3 sun_dir_{0, 0, 1};
+  double sun_half_angle_ = 0;
 };
 
 }  // namespace
