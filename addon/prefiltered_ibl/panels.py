@@ -43,7 +43,7 @@ class PREFILTEREDIBL_PT_world(bpy.types.Panel):
 
         # Source
         col = layout.column()
-        col.prop(settings, "source", expand=True)
+        col.row().prop(settings, "source", expand=True)
         if settings.source == "FILE":
             col.prop(settings, "filepath")
         else:

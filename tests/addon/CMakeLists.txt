@@ -39,3 +39,16 @@ if(TARGET ibl_c)
                    ${IBL_BLENDER_DATA_DIR}/sunrise.exr ${CMAKE_CURRENT_BINARY_DIR}/pipeline_native)
   set_tests_properties(addon_pipeline_native PROPERTIES LABELS "addon" TIMEOUT 120)
 endif()
+
+# The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
+# window: Blender under Xvfb. Registered only where xvfb-run exists (Debian package xvfb).
+find_program(IBL_XVFB_RUN xvfb-run)
+if(IBL_XVFB_RUN)
+  add_test(NAME addon_blender_ui
+           COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ui
+                   --map ${IBL_BLENDER_DATA_DIR}/sunrise.exr
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/blender_ui)
+  set_tests_properties(addon_blender_ui PROPERTIES LABELS "blender" TIMEOUT 300)
+else()
+  message(STATUS "xvfb-run not found: addon_blender_ui (the addon's UI thread test) is not registered")
+endif()

@@ -21,7 +21,7 @@ sys.dont_write_bytecode = True
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
-    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors"])
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui"])
     ap.add_argument("--map", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--samples", type=int, default=256)
@@ -44,15 +44,33 @@ def main():
     job_path = os.path.join(out, "job.json")
     with open(job_path, "w") as f:
         json.dump(job, f, indent=2)
-    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "blender_addon_checks.py")
+    here = os.path.dirname(os.path.abspath(__file__))
     env = dict(os.environ)
     env["BLENDER_USER_SCRIPTS"] = user
     env.pop("IBL_C_LIBRARY", None)
     env["PYTHONDONTWRITEBYTECODE"] = "1"
-    cmd = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
-           "--", job_path]
+    if args.case == "ui":
+        # A real window under Xvfb; opening a saved .blend skips the splash screen.
+        xvfb = shutil.which("xvfb-run")
+        if xvfb is None:
+            sys.stderr.write("FAIL: xvfb-run is not installed (Debian package xvfb)\n")
+            return 1
+        blend = os.path.join(out, "ui.blend")
+        subprocess.run([args.blender, "-b", "--factory-startup", "--python-expr",
+                        "import bpy; bpy.ops.wm.save_as_mainfile(filepath=%r)" % blend],
+                       capture_output=True, check=True, env=env)
+        cmd = [xvfb, "-a", "-s", "-screen 0 1100x1500x24", args.blender, "--factory-startup",
+               "--python-exit-code", "1", blend, "--python",
+               os.path.join(here, "blender_ui_checks.py"), "--", job_path]
+    else:
+        cmd = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+               os.path.join(here, "blender_addon_checks.py"), "--", job_path]
     start = time.monotonic()
-    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=280)
+    except subprocess.TimeoutExpired as e:
+        sys.stderr.write("FAIL: Blender did not finish in 280 s\n")
+        return 1
     elapsed = time.monotonic() - start
     with open(os.path.join(out, "blender.log"), "w") as f:
         f.write(res.stdout)

@@ -1,0 +1,163 @@
+"""Runs inside Blender WITH a window (under Xvfb): the threaded path that background mode skips.
+
+    xvfb-run blender --factory-startup SCENE.blend --python blender_ui_checks.py -- JOB.json
+
+A timer drives the UI like a user: Apply with INVOKE_DEFAULT in the Properties editor (World
+tab) must return RUNNING_MODAL, run in a worker thread while the UI's timers keep firing, and
+finish with the lamp made; then a slow Prefilter is cancelled from the panel's Cancel operator
+and must leave no file behind. Writes OUT/results.json like blender_addon_checks.py and
+OUT/panel.png, a screenshot of the panel.
+"""
+import json
+import os
+import sys
+import time
+import traceback
+
+import addon_utils
+import bpy
+
+JOB = json.load(open(sys.argv[sys.argv.index("--") + 1]))
+OUT = JOB["out"]
+CHECKS = []
+state = {"step": "setup", "ticks": 0, "t0": time.monotonic()}
+
+
+def check(name, ok, value=None, limit=None, detail=""):
+    CHECKS.append({"name": name, "ok": bool(ok), "value": value, "limit": limit, "detail": detail})
+    print("%s %s %s %s" % ("PASS" if ok else "FAIL", name, value, detail), flush=True)
+
+
+def finish(code=0):
+    with open(os.path.join(OUT, "results.json"), "w") as f:
+        json.dump({"case": "ui", "checks": CHECKS}, f, indent=2, default=str)
+    os._exit(code)
+
+
+def props_area():
+    win = bpy.context.window_manager.windows[0]
+    big = max(win.screen.areas, key=lambda a: a.width * a.height)
+    return win, big
+
+
+def override():
+    win, area = props_area()
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return bpy.context.temp_override(window=win, screen=win.screen, area=area, region=region)
+
+
+def world_settings():
+    return bpy.context.scene.world.prefiltered_ibl
+
+
+def tick():
+    try:
+        return step()
+    except Exception:
+        check("no exception", False, detail=traceback.format_exc()[-2000:])
+        finish(1)
+
+
+def step():
+    s = state["step"]
+    if s != "setup":
+        from prefiltered_ibl import operators
+    if s == "setup":
+        bpy.ops.preferences.addon_install(filepath=JOB["zip"], overwrite=True)
+        addon_utils.enable("prefiltered_ibl", default_set=True)
+        scene = bpy.context.scene
+        world = bpy.data.worlds.new("hdri")
+        scene.world = world
+        world.use_nodes = True
+        nt = world.node_tree
+        nt.nodes.clear()
+        env = nt.nodes.new("ShaderNodeTexEnvironment")
+        env.image = bpy.data.images.load(JOB["map"])
+        bg = nt.nodes.new("ShaderNodeBackground")
+        out = nt.nodes.new("ShaderNodeOutputWorld")
+        nt.links.new(env.outputs["Color"], bg.inputs["Color"])
+        nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
+        bpy.ops.wm.save_mainfile()
+        # the largest area becomes a Properties editor on the World tab
+        win, area = props_area()
+        area.type = "PROPERTIES"
+        state["step"] = "tab"
+        return 0.5
+    if s == "tab":  # the editor's tabs exist once it has been drawn
+        win, area = props_area()
+        area.spaces[0].context = "WORLD"
+        state["step"] = "apply"
+        return 0.5
+    if s == "apply":
+        with override():
+            res = bpy.ops.prefiltered_ibl.apply("INVOKE_DEFAULT")
+        check("Apply (INVOKE_DEFAULT) runs modal", res == {"RUNNING_MODAL"}, value=sorted(res))
+        state["job"] = operators.running_job()
+        check("a worker job is running", state["job"] is not None)
+        state["ticks"] = 0
+        state["step"] = "apply_wait"
+        return 0.05
+    if s == "apply_wait":
+        state["ticks"] += 1
+        job = state["job"]
+        if operators.running_job() is not None:
+            if time.monotonic() - state["t0"] > 240:
+                check("Apply finishes", False, detail="timeout")
+                finish(1)
+            return 0.05
+        check("UI stayed live during Apply (timer ticks while the worker ran)", state["ticks"] >= 3,
+              value=state["ticks"])
+        check("Apply finished without error", job.error is None and not world_settings().last_error,
+              detail=world_settings().last_message or world_settings().last_error)
+        check("Sun lamp made", bpy.data.objects.get("IBL Sun") is not None)
+        check("progress reached 1", job.fraction >= 0.999, value=job.fraction)
+        # a slow Prefilter (tight tolerance, new lobes), cancelled from the panel's button
+        s_ = world_settings()
+        s_.tolerance = 0.0002
+        s_.extra_roughness = "0.12, 0.2"
+        state["folder_before"] = sorted(os.listdir(os.path.dirname(bpy.path.abspath(
+            json.loads(s_.prefilter_json)["maps"]["diffuse"]))))
+        with override():
+            res = bpy.ops.prefiltered_ibl.prefilter("INVOKE_DEFAULT")
+        check("Prefilter (INVOKE_DEFAULT) runs modal", res == {"RUNNING_MODAL"}, value=sorted(res))
+        state["job"] = operators.running_job()
+        state["step"] = "cancel"
+        return 0.3
+    if s == "cancel":
+        job = state["job"]
+        if job is not None and job.fraction <= 0.0 and not job.done:
+            return 0.05
+        with override():
+            bpy.ops.prefiltered_ibl.cancel()
+        state["step"] = "cancel_wait"
+        state["t1"] = time.monotonic()
+        return 0.05
+    if s == "cancel_wait":
+        job = state["job"]
+        if operators.running_job() is not None:
+            if time.monotonic() - state["t1"] > 60:
+                check("cancel stops the job", False, detail="still running after 60 s")
+                finish(1)
+            return 0.05
+        took = time.monotonic() - state["t1"]
+        check("Cancel stops the Prefilter", job is not None and operators.is_cancel(job.error),
+              value=round(took, 3), detail="seconds from Cancel to the end; %r" % (job and job.error))
+        s_ = world_settings()
+        folder = os.path.dirname(bpy.path.abspath(json.loads(s_.prefilter_json)["maps"]["diffuse"]))
+        check("a cancelled Prefilter leaves the folder as it was",
+              sorted(os.listdir(folder)) == state["folder_before"], detail=str(sorted(os.listdir(folder))))
+        check("panel reports the cancel", "cancelled" in s_.last_message, detail=s_.last_message)
+        s_.tolerance = 0.005
+        s_.extra_roughness = "0.5"
+        state["step"] = "shot"
+        return 0.5
+    if s == "shot":
+        win, area = props_area()
+        with bpy.context.temp_override(window=win, screen=win.screen, area=area):
+            bpy.ops.screen.screenshot_area(filepath=os.path.join(OUT, "panel.png"))
+        check("panel screenshot", os.path.isfile(os.path.join(OUT, "panel.png")))
+        finish(0 if all(c["ok"] for c in CHECKS) else 1)
+    return None
+
+
+bpy.app.timers.register(tick, first_interval=1.0)
