@@ -416,6 +416,8 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
     group = bpy.data.node_groups.get(name)
     if group is None or group.bl_idname != "ShaderNodeTree":
         group = bpy.data.node_groups.new(name, "ShaderNodeTree")
+    # a fake user: a group no material uses yet is still saved with the .blend
+    group.use_fake_user = True
     group.nodes.clear()
     _group_interface(group)
     nodes, links = group.nodes, group.links

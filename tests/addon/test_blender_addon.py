@@ -18,6 +18,30 @@ import time
 sys.dont_write_bytecode = True
 
 
+def farm_checks(args, out, env):
+    """Copy the saved .blend and its maps folder elsewhere and render it without the addon."""
+    farm = os.path.join(out, "farm")
+    shutil.copy2(os.path.join(out, "scene.blend"), os.path.join(farm + "_tmp.blend"))
+    os.makedirs(farm)
+    shutil.move(farm + "_tmp.blend", os.path.join(farm, "scene.blend"))
+    shutil.copytree(os.path.join(out, "scene_ibl"), os.path.join(farm, "scene_ibl"))
+    result = os.path.join(farm, "checks.json")
+    env = dict(env)
+    env["BLENDER_USER_SCRIPTS"] = os.path.join(farm, "no_addons")  # the addon is not installed
+    here = os.path.dirname(os.path.abspath(__file__))
+    res = subprocess.run([args.blender, "-b", "--factory-startup", os.path.join(farm, "scene.blend"),
+                          "--python-exit-code", "1", "--python",
+                          os.path.join(here, "blender_farm_check.py"), "--", result],
+                         capture_output=True, text=True, env=env, timeout=120)
+    with open(os.path.join(farm, "blender.log"), "w") as f:
+        f.write(res.stdout + res.stderr)
+    if res.returncode != 0 or not os.path.isfile(result):
+        return [{"name": "render-farm copy renders without the addon", "ok": False,
+                 "detail": "blender exited %d: %s" % (res.returncode, res.stderr[-500:])}]
+    with open(result) as f:
+        return [dict(c, name="farm copy: " + c["name"]) for c in json.load(f)["checks"]]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
@@ -82,6 +106,8 @@ def main():
         return 1
     with open(results_path) as f:
         results = json.load(f)
+    if args.case in ("sun", "nosun") and res.returncode == 0:
+        results["checks"].extend(farm_checks(args, out, env))
     failed = 0
     for c in results["checks"]:
         failed += not c["ok"]
