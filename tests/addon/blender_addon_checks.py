@@ -589,6 +589,22 @@ def case_nosun():
           value=g["max_rel"], limit=0.005,
           detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
 
+    # Source "File" on a world without nodes: Apply builds the world from the file
+    bare = bpy.data.worlds.new("bare")
+    scene.world = bare
+    bare.prefiltered_ibl.source = "FILE"
+    bare.prefiltered_ibl.filepath = JOB["map"]
+    bare.prefiltered_ibl.extra_roughness = "0.5"
+    res, err = call("prefiltered_ibl.apply")
+    env = next((n for n in bare.node_tree.nodes if n.type == "TEX_ENVIRONMENT"), None)
+    check("File source: Apply builds the world's Environment Texture",
+          res == {"FINISHED"} and env is not None and env.image is not None
+          and os.path.samefile(bpy.path.abspath(env.image.filepath), JOB["map"]), detail=err)
+    p = bare.prefiltered_ibl.prefilter_result()
+    check("File source: the maps made for the world texture are reused (same content hash)",
+          p is not None and p["made"] == [], value=None if p is None else p["reused"])
+    scene.world = world
+
 
 def case_errors():
     """A missing or mismatched library, an unreadable image, an unsaved .blend: reports, no crash."""
