@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
     const Scene base = load_scene(examples + "/five_spheres.json");
     for (const std::string& map_path : maps) {
       const EnvMap input = map_path == "builtin:sky" ? make_sky(1024, 512) : load_envmap(map_path).map;
-      const std::string name = std::filesystem::path(map_path).stem().string();
+      std::string name = std::filesystem::path(map_path).stem().string();
+      for (char& ch : name) if (ch == ':') ch = '_';  // builtin:sky -> builtin_sky, a plain file name
       Scene scene = base;
       scene.environment.map = map_path;
       scene.camera.width = 320;

@@ -67,6 +67,8 @@ DirectionSample EnvSampler::sample(const Vec2& u) const {
   DirectionSample out;
   out.direction = image_to_direction(convention_, (x + fx) / width_, t);
   out.pdf = pdf_texel(x, y, t);
+  out.texel_x = x;
+  out.texel_y = y;
   return out;
 }
 
@@ -79,10 +81,21 @@ double EnvSampler::pdf_texel(int x, int y, double t) const {
 }
 
 double EnvSampler::pdf(const Vec3& dir) const {
-  if (uniform_) return pdf_uniform_sphere();
+  int x, y;
+  return pdf(dir, &x, &y);
+}
+
+double EnvSampler::pdf(const Vec3& dir, int* texel_x, int* texel_y) const {
+  if (uniform_) {
+    *texel_x = *texel_y = -1;
+    return pdf_uniform_sphere();
+  }
+  // The texel exactly as direction_to_texel finds it.
   const Vec2 st = direction_to_image(convention_, dir);
   const int x = std::clamp(static_cast<int>(st.x * width_), 0, width_ - 1);
   const int y = std::clamp(static_cast<int>(st.y * height_), 0, height_ - 1);
+  *texel_x = x;
+  *texel_y = y;
   return pdf_texel(x, y, st.y);
 }
 

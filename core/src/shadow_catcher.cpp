@@ -140,8 +140,11 @@ EnvIrradiance environment_irradiance(const Vec3& p, const Vec3& n, const EnvMap&
   double un[3] = {0, 0, 0}, oc[3] = {0, 0, 0};
   const double big_n = static_cast<double>(samples);
   // One balance-heuristic term: f / (N p_e + N p_c) with f = L cos [vis].
-  auto add = [&](const Vec3& w, double cos_theta, double pdf_env) {
-    const Rgb radiance = map.lookup_nearest(w);
+  // The sampler's texel is the one lookup_nearest reads (same map, same conversion); reading
+  // it directly saves a direction conversion per sample, the bulk of the cost.
+  const bool same_grid = sampler.width() == map.width() && sampler.height() == map.height();
+  auto add = [&](const Vec3& w, double cos_theta, double pdf_env, int tx, int ty) {
+    const Rgb radiance = same_grid && tx >= 0 ? map.at(tx, ty) : map.lookup_nearest(w);
     if (radiance.x == 0.0f && radiance.y == 0.0f && radiance.z == 0.0f) return;
     const double denom = big_n * (pdf_env + pdf_cosine_hemisphere(cos_theta));
     if (!(denom > 0.0)) return;
@@ -158,12 +161,16 @@ EnvIrradiance environment_irradiance(const Vec3& p, const Vec3& n, const EnvMap&
     // Strategy e: the map's luminance. Directions below the plane carry no irradiance.
     const DirectionSample s = sampler.sample(sobol_2d(static_cast<std::uint32_t>(i), seed_env));
     const double cos_e = normal.dot(s.direction);
-    if (cos_e > 0.0) add(s.direction, cos_e, s.pdf);
+    if (cos_e > 0.0) add(s.direction, cos_e, s.pdf, s.texel_x, s.texel_y);
     // Strategy c: the cosine lobe.
     const Vec3 w =
         sample_cosine_hemisphere(normal, sobol_2d(static_cast<std::uint32_t>(i), seed_cos));
     const double cos_c = normal.dot(w);
-    if (cos_c > 0.0) add(w, cos_c, sampler.pdf(w));
+    if (cos_c > 0.0) {
+      int tx, ty;
+      const double pdf_env = sampler.pdf(w, &tx, &ty);
+      add(w, cos_c, pdf_env, tx, ty);
+    }
   }
   out.unoccluded =
       Rgb(static_cast<float>(un[0]), static_cast<float>(un[1]), static_cast<float>(un[2]));

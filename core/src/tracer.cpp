@@ -56,6 +56,11 @@ Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOption
     ps.method = options.method;
     ps.tolerance = options.tolerance;
     ps.verify = options.verify;
+    // Spots 64x the mean, not 16x: with the sun split off, the mean falls and a 16x threshold
+    // marks ~2000 sky texels of sunrise.exr as spots (2 s for its four maps); at 64x the eight
+    // blender-data residuals need 0-908 spots, 0.04-1.9 s, with every measured error <= 0.19%
+    // of the peak (tolerance 0.5%).
+    ps.spot_ratio = options.spot_ratio;
     std::vector<PrefilteredMap> maps = prefilter(out.residual, lobes, ps, part(0.1, 1.0));
     for (PrefilteredMap& pm : maps) {
       out.reports.push_back(pm.report);

@@ -10,6 +10,10 @@ namespace ibl {
 struct DirectionSample {
   Vec3 direction;
   double pdf = 0;  // with respect to solid angle
+  // The texel the direction lies in (what lookup_nearest would read), or -1 for the uniform
+  // fallback: callers read the radiance there without a second direction conversion.
+  int texel_x = -1;
+  int texel_y = -1;
 };
 
 // Piecewise-constant 2D distribution over the texels, weight = luminance x sin(theta at the
@@ -25,6 +29,12 @@ class EnvSampler {
   DirectionSample sample(const Vec2& u) const;
   // The pdf with which sample() produces `dir` (unit).
   double pdf(const Vec3& dir) const;
+  // The same, and the texel `dir` lies in (the texel lookup_nearest reads; -1 for the
+  // uniform fallback), from one direction conversion.
+  double pdf(const Vec3& dir, int* texel_x, int* texel_y) const;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
 
  private:
   double pdf_texel(int x, int y, double t) const;

@@ -64,6 +64,7 @@ struct LightingOptions {
   double tolerance = 0.005;        // the prefilter's target (max error / peak)
   Method method = Method::kAuto;
   bool verify = true;              // measure each map's error (AccuracyReport)
+  double spot_ratio = 64.0;        // PrefilterSettings::spot_ratio for the residual (tracer.cpp)
 };
 
 // Splits the sun off `input` (if the scene asks and one is found), then prefilters the
