@@ -343,6 +343,11 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
             _prefilter_store(settings, pre, path, lobes)
             if a.get("has_sun"):
                 scene_setup.apply_world(world, a["residual"], blend)
+                original = bpy.data.images.get(settings.original_image)
+                if settings.sun_in_background:
+                    scene_setup.apply_camera_background(world, original)
+                else:
+                    scene_setup.remove_camera_background(world)
             scene_setup.apply_sun(scene, a, st, stren)
             scene_setup.apply_ground(scene, settings.ground_height)
             scene_setup.apply_overlay(scene, settings.ground_height, settings.show_floor_overlay)

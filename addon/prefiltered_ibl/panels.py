@@ -103,6 +103,7 @@ class PREFILTEREDIBL_PT_world(bpy.types.Panel):
         box = layout.box()
         box.prop(settings, "ground_height")
         box.prop(settings, "show_floor_overlay")
+        box.prop(settings, "sun_in_background")
         row = box.row()
         row.operator("prefiltered_ibl.apply", icon="CHECKMARK")
         row.operator("prefiltered_ibl.restore", icon="LOOP_BACK")

@@ -33,6 +33,10 @@ class PrefilteredIBLWorldSettings(bpy.types.PropertyGroup):
     extra_roughness: StringProperty(
         name="Extra Roughness", default="0.5",
         description="Comma-separated roughness values to make maps for as well")
+    sun_in_background: BoolProperty(
+        name="Sun in Background", default=True,
+        description="Camera rays see the original map, sun disk included; every other ray sees "
+                    "the residual and the Sun lamp (takes effect at Apply)")
     ground_height: FloatProperty(name="Ground Height", default=0.0, unit="LENGTH",
                                  update=_ground_height_changed,
                                  description="Height of the shadow-catcher ground plane")

@@ -18,6 +18,9 @@ SUN_NAME = "IBL Sun"
 GROUND_NAME = "IBL Ground"
 OVERLAY_NAME = "IBL Floor Overlay"
 GROUP_NAME = "Prefiltered IBL"
+# World nodes Apply adds so camera rays see the original map (names start with this)
+CAMERA_PREFIX = "IBL Camera"
+CAMERA_MIX = CAMERA_PREFIX + " Mix"
 GROUND_SIZE = 200.0       # metres across: far beyond what a camera usually frames
 OVERLAY_SIZE = 20.0       # metres across, one line a metre
 # The mirror lobe sits on the node group's roughness grid one step (log4) above the largest
@@ -64,8 +67,25 @@ def describe(node_tree):
             d["rotation_type"] = n.rotation_type
             d["invert"] = bool(n.invert)
         nodes[n.name] = d
-    links = [[l.from_node.name, l.from_socket.name, l.to_node.name, l.to_socket.name]
-             for l in node_tree.links if l.is_valid and not l.is_muted]
+    # The camera-background nodes Apply adds are left out: the world is described as it
+    # lights the scene (what fed the camera mix's first shader input feeds the output).
+    mix = node_tree.nodes.get(CAMERA_MIX)
+    upstream = None
+    if mix is not None and mix.inputs[1].is_linked:
+        upstream = mix.inputs[1].links[0]
+    links = []
+    for l in node_tree.links:
+        if not l.is_valid or l.is_muted:
+            continue
+        fn, fs = l.from_node.name, l.from_socket.name
+        if fn == CAMERA_MIX and upstream is not None:
+            fn, fs = upstream.from_node.name, upstream.from_socket.name
+        elif fn.startswith(CAMERA_PREFIX) or l.to_node.name.startswith(CAMERA_PREFIX):
+            continue
+        links.append([fn, fs, l.to_node.name, l.to_socket.name])
+    for name in list(nodes):
+        if name.startswith(CAMERA_PREFIX):
+            del nodes[name]
     return {"nodes": nodes, "links": links}
 
 
@@ -207,6 +227,71 @@ def apply_world(world, residual_path, blend_path):
     img = load_image(residual_path, blend_path)
     env.image = img
     settings.residual_image = img.name
+
+
+def remove_camera_background(world):
+    """Undo apply_camera_background: the output fed as before, the added nodes gone."""
+    nt = world.node_tree
+    if nt is None:
+        return
+    mix = nt.nodes.get(CAMERA_MIX)
+    if mix is not None:
+        upstream = mix.inputs[1].links[0].from_socket if mix.inputs[1].is_linked else None
+        targets = [l.to_socket for l in mix.outputs[0].links]
+        if upstream is not None:
+            for t in targets:
+                nt.links.new(upstream, t)
+    for n in list(nt.nodes):
+        if n.name.startswith(CAMERA_PREFIX):
+            nt.nodes.remove(n)
+
+
+def apply_camera_background(world, original):
+    """Camera rays see `original` (the sun's disk in the sky); every other ray the residual.
+
+    Adds an Environment Texture of the original image, fed by the same vector and with the
+    same texture mapping as the world's, a Background of the same strength, and a Mix Shader
+    on Light Path > Is Camera Ray in front of the World Output.
+    """
+    remove_camera_background(world)
+    nt = world.node_tree
+    g = describe(nt)
+    src = world_source.find_environment(g)
+    env = nt.nodes[src["env_node"]]
+    bg = nt.nodes[src["background_node"]]
+    out = nt.nodes[world_source.active_output(g)]
+    surface = out.inputs["Surface"]
+    if not surface.is_linked or original is None:
+        return
+    upstream = surface.links[0].from_socket
+    cam_env = nt.nodes.new("ShaderNodeTexEnvironment")
+    cam_env.name = cam_env.label = CAMERA_PREFIX + " Texture"
+    cam_env.image = original
+    cam_env.interpolation = env.interpolation
+    cam_env.projection = env.projection
+    tm, ctm = env.texture_mapping, cam_env.texture_mapping
+    ctm.vector_type = tm.vector_type
+    ctm.translation, ctm.rotation, ctm.scale = tm.translation, tm.rotation, tm.scale
+    ctm.mapping_x, ctm.mapping_y, ctm.mapping_z = tm.mapping_x, tm.mapping_y, tm.mapping_z
+    if env.inputs["Vector"].is_linked:
+        nt.links.new(env.inputs["Vector"].links[0].from_socket, cam_env.inputs["Vector"])
+    cam_bg = nt.nodes.new("ShaderNodeBackground")
+    cam_bg.name = cam_bg.label = CAMERA_PREFIX + " Background"
+    cam_bg.inputs["Strength"].default_value = bg.inputs["Strength"].default_value
+    if bg.inputs["Strength"].is_linked:
+        nt.links.new(bg.inputs["Strength"].links[0].from_socket, cam_bg.inputs["Strength"])
+    path = nt.nodes.new("ShaderNodeLightPath")
+    path.name = path.label = CAMERA_PREFIX + " Light Path"
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    mix.name = mix.label = CAMERA_MIX
+    x, y = out.location
+    for i, n in enumerate((cam_env, cam_bg, path, mix)):
+        n.location = (x - 600 + 150 * i, y - 300)
+    nt.links.new(cam_env.outputs["Color"], cam_bg.inputs["Color"])
+    nt.links.new(path.outputs["Is Camera Ray"], mix.inputs[0])
+    nt.links.new(upstream, mix.inputs[1])
+    nt.links.new(cam_bg.outputs["Background"], mix.inputs[2])
+    nt.links.new(mix.outputs[0], surface)
 
 
 def ensure_world_environment(world, path, blend_path):
@@ -569,6 +654,8 @@ def restore(scene, world):
                 env.image = original
         except world_source.SourceError:
             pass
+    if world.node_tree is not None:
+        remove_camera_background(world)
     settings.residual_image = ""
     for name in (SUN_NAME, GROUND_NAME, OVERLAY_NAME):
         obj = bpy.data.objects.get(name)

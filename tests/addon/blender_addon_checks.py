@@ -134,7 +134,9 @@ def make_world(map_path, rotation=(0.0, 0.0, 0.0), tex_rotation=(0.0, 0.0, 0.0))
 
 
 def env_node(world):
-    return next(n for n in world.node_tree.nodes if n.type == "TEX_ENVIRONMENT")
+    """The world's own Environment Texture (not the camera-background copy Apply adds)."""
+    return next(n for n in world.node_tree.nodes
+                if n.type == "TEX_ENVIRONMENT" and not n.name.startswith("IBL Camera"))
 
 
 def setup_render(scene, size, samples, transparent=False, seed=1):
@@ -221,7 +223,7 @@ def luminance(rgb):
 
 # --- the checks -----------------------------------------------------------------------------
 
-def sun_in_render(scene, world, lamp, label, size=64):
+def sun_in_render(scene, world, lamp, label, size=64, swap=True):
     """Render the ORIGINAL world along the lamp's direction toward the sun; the sun's
     luminance centroid must be at the image centre. Returns the angle off-centre in degrees."""
     fov_deg = max(8.0, 4.0 * math.degrees(lamp.data.angle))
@@ -229,7 +231,8 @@ def sun_in_render(scene, world, lamp, label, size=64):
     env = env_node(world)
     shown = env.image
     original = bpy.data.images[s.original_image] if s.original_image else shown
-    env.image = original
+    if swap:
+        env.image = original
     hidden = []
     for obj in scene.objects:
         if obj.type != "CAMERA" and not obj.hide_render:
@@ -528,6 +531,10 @@ def case_sun():
     ang, peak = sun_in_render(scene, world, lamp, "plain")
     check("Sun lamp points at the map's sun (render along it)", ang < limit, value=ang, limit=limit,
           detail="degrees off the image centre; sun peak %.3g" % peak)
+    # Sun in Background: camera rays see the original map, so the sun is in the visible sky
+    ang2, peak2 = sun_in_render(scene, world, lamp, "as_applied", swap=False)
+    check("camera rays see the original map's sun after Apply", abs(peak2 / peak - 1) < 1e-3 and ang2 < limit,
+          value=peak2 / peak, detail="peak as applied / peak of the original map; %.4f deg off" % ang2)
 
     # the 2% comparison: from the side, so lit, terminator and shadowed side are all seen
     sun = Vector(s.sun_world_direction)
