@@ -582,6 +582,16 @@ def case_sun():
           g["max_rel"] < 0.005, value=g["max_rel"], limit=0.005,
           detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
 
+    res, err = call("prefiltered_ibl.restore")
+    env = env_node(world)
+    check("Restore: original map back, lamp, ground, overlay and camera nodes gone",
+          res == {"FINISHED"} and env.image.name == s.original_image
+          and not any(n.name.startswith("IBL Camera") for n in world.node_tree.nodes)
+          and all(bpy.data.objects.get(n) is None for n in ("IBL Sun", "IBL Ground", "IBL Floor Overlay"))
+          and next(n for n in world.node_tree.nodes if n.type == "OUTPUT_WORLD").inputs["Surface"]
+          .links[0].from_node.type == "BACKGROUND",
+          detail=err)
+
 
 def case_nosun():
     scene, world, s, a, lamp = case_click_through(JOB["map"], False)
