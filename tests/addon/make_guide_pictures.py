@@ -116,7 +116,9 @@ for obj, colour, rough, metal in spheres:
                                           specular=colour if metal else (1.0, 1.0, 1.0),
                                           roughness=rough, mix=max(metal, 0.04))
     obj.data.materials[0] = m
-scene.cycles.filter_width = 1.5
+# the group carries the whole map (sun included) without shadows: no lamp, no catcher
+for name in (scene_setup.SUN_NAME, scene_setup.GROUND_NAME):
+    bpy.data.objects[name].hide_render = True
 right = render("right.png", 1)
 gap = np.full((H, 6, 3), 255, np.uint8)
 pic = np.concatenate([left, gap, right], axis=1)
