@@ -11,5 +11,7 @@ void add_lookup_command(CLI::App& app);
 void add_prefilter_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_export_pov_command(CLI::App& app);      // export_pov_command.cpp
+void add_export_blender_command(CLI::App& app);  // export_blender_command.cpp
 
 }  // namespace ibl_cli
