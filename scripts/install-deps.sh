@@ -9,7 +9,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-numpy python3-openimageio python3-matplotlib
-  blender blender-data povray
+  blender blender-data povray xvfb xauth
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
