@@ -18,12 +18,22 @@ void on_sigint(int) {
 
 }  // namespace
 
-void install_interrupt_handler() { std::signal(SIGINT, on_sigint); }
+void install_interrupt_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+}
 bool interrupted() { return g_interrupts.load() > 0; }
 
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::steady_clock::now()) {}
+      start_(std::chrono::steady_clock::now()) {
+  // Again here: a library loaded on first use (OpenImageIO pulls in hundreds) may have put
+  // SIGINT back to its default, which would kill the process instead of cancelling.
+  install_interrupt_handler();
+}
 
 ProgressBar::~ProgressBar() {
   if (tty_ && last_permille_ >= 0) std::fputs("\n", stderr);

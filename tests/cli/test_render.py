@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """`ibl render` end to end: the five-sphere example in preview, the EXR and PNG it writes
 (sizes, finite values, the PNG is the EXR tonemapped), the map cache reused on a second run,
-the refusal to overwrite, and bad scene files reported with the file and the key.
+the refusal to overwrite, Ctrl-C in the middle of a render, and bad scene files reported with the file and the key.
 
     test_render.py --ibl PATH/TO/ibl --examples examples --scratch BUILD/tests/cli/render_scratch
 """
@@ -10,7 +10,10 @@ import argparse
 import json
 import os
 import shutil
+import signal
+import subprocess
 import sys
+import time
 
 import numpy as np
 import OpenImageIO as oiio
@@ -71,6 +74,23 @@ def main():
     rc, so, se, problem = run_ibl(a.ibl, ["render", scene, "-o", out, "--preview"])
     f.check(problem is None and rc == 1 and "exists" in se, f"refuses to overwrite: rc {rc} {se}")
     f.check(os.path.getmtime(out + ".exr") == before, "the old file is untouched")
+
+    # Ctrl-C (SIGINT) in the middle of a long render stops it cleanly: exit 130, no output.
+    long_out = os.path.join(a.scratch, "long")
+    proc = subprocess.Popen([a.ibl, "render", scene, "-o", long_out, "--width", "1280", "--height", "720",
+                             "--samples", "64"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGINT)
+    try:
+        so, se = proc.communicate(timeout=60)
+        f.check(proc.returncode == 130, f"SIGINT: exit 130 (cancelled), got {proc.returncode}: {se.strip()}")
+        f.check("cancel" in se.lower(), f"SIGINT: says it was cancelled: {se.strip()}")
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        f.check(False, "SIGINT: the render did not stop within 60 s")
+    f.check(not os.path.exists(long_out + ".exr") and not os.path.exists(long_out + ".png"),
+            "SIGINT: no output written")
+    f.check(not [n for n in os.listdir(a.scratch) if ".tmp-" in n], "SIGINT: no temporary files left")
 
     # Bad scene files.
     bad = {
