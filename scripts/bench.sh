@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# Measures every prefilter method and setting on the eight blender-data panoramas and draws
-# the speed-vs-accuracy chart: docs/prefilter_bench.csv and docs/prefilter_chart.png.
-# Takes 20-40 minutes on 2 cores. Existing results are kept unless --force.
+# Measures, and charts, speed against accuracy:
+#  - every prefilter method and setting on the eight blender-data panoramas:
+#    docs/prefilter_bench.csv, docs/prefilter_chart.png (20-40 minutes on 2 cores);
+#  - the tracer on the five-sphere scene against the brute-force path tracer, with the
+#    built-in sky, sunrise.exr and studio.exr: docs/render_bench.csv, docs/render_chart.png
+#    (about 5 minutes);
+#  - where methods fail: docs/stability.md (about 3 minutes).
+# Existing results are kept unless --force.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 force=0
@@ -11,7 +16,7 @@ maps=/usr/share/blender/datafiles/studiolights/world
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 cmake -S . -B build "${generator[@]}" >/dev/null
-cmake --build build -j "$(nproc)" --target ibl_bench_prefilter ibl_microbench
+cmake --build build -j "$(nproc)" --target ibl_bench_prefilter ibl_microbench ibl_bench_render ibl_bench_stability
 csv=docs/prefilter_bench.csv
 if [ -e "$csv" ] && [ $force -eq 0 ]; then
   echo "$csv exists: charting it (use --force to measure again)"
@@ -22,3 +27,16 @@ else
 fi
 /usr/bin/python3 scripts/chart_prefilter.py "$csv" docs/prefilter_chart.png
 ./build/bench/ibl_microbench --benchmark_min_time=0.5 | tee docs/microbench.txt
+render_csv=docs/render_bench.csv
+if [ -e "$render_csv" ] && [ $force -eq 0 ]; then
+  echo "$render_csv exists: charting it (use --force to measure again)"
+else
+  mkdir -p build/bench/render
+  ./build/bench/ibl_bench_render build/bench/render/render_bench.csv examples builtin:sky \
+      "$maps"/sunrise.exr "$maps"/studio.exr
+  cp build/bench/render/render_bench.csv "$render_csv"
+fi
+/usr/bin/python3 scripts/chart_render.py "$render_csv" docs/render_chart.png
+if [ ! -e docs/stability.md ] || [ $force -eq 1 ]; then
+  ./build/bench/ibl_bench_stability docs/stability.md examples "$maps"/sunrise.exr
+fi
