@@ -239,6 +239,21 @@ std::string temporary_name(const fs::path& dest) {
   return (dest.parent_path() / name.str()).string();
 }
 
+// Refuses an existing file (unless overwrite) and a missing folder, before any work.
+void check_destination(const std::string& path, bool overwrite) {
+  const fs::path dest(path);
+  std::error_code ec;
+  if (!overwrite && fs::exists(dest, ec)) {
+    throw Error(ErrorCode::kFileExists,
+                quoted(path) + ": already exists; not replacing it (ask to overwrite)");
+  }
+  const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, ec)) {
+    throw Error(ErrorCode::kWriteFailed,
+                quoted(path) + ": the folder " + quoted(folder.string()) + " does not exist");
+  }
+}
+
 // Writes `pixels` to a temporary file beside `path`, then renames it over `path` (overwrite)
 // or links it in place without replacing (see save_envmap).
 void write_image_atomically(const std::string& path, const OIIO::ImageSpec& spec,
@@ -308,17 +323,7 @@ void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& 
     throw Error(ErrorCode::kInvalidArgument,
                 quoted(path) + ": unsupported output format '" + ext + "' (use .exr or .hdr)");
   }
-  const fs::path dest(path);
-  std::error_code ec;
-  if (!options.overwrite && fs::exists(dest, ec)) {
-    throw Error(ErrorCode::kFileExists,
-                quoted(path) + ": already exists; not replacing it (ask to overwrite)");
-  }
-  const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder, ec)) {
-    throw Error(ErrorCode::kWriteFailed,
-                quoted(path) + ": the folder " + quoted(folder.string()) + " does not exist");
-  }
+  check_destination(path, options.overwrite);
 
   const bool half = ext == ".exr" && options.pixel_type == PixelType::kHalf;
   const float* px = map.data();
@@ -356,17 +361,7 @@ void save_png(const std::string& path, int width, int height,
   if (lower_extension(path) != ".png") {
     throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
   }
-  const fs::path dest(path);
-  std::error_code ec;
-  if (!overwrite && fs::exists(dest, ec)) {
-    throw Error(ErrorCode::kFileExists,
-                quoted(path) + ": already exists; not replacing it (ask to overwrite)");
-  }
-  const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder, ec)) {
-    throw Error(ErrorCode::kWriteFailed,
-                quoted(path) + ": the folder " + quoted(folder.string()) + " does not exist");
-  }
+  check_destination(path, overwrite);
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   spec.channelnames = {"R", "G", "B"};
   spec.attribute("oiio:ColorSpace", "sRGB");

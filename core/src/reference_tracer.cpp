@@ -13,6 +13,7 @@
 #include "ibl/sampling.h"
 #include "ibl/sequence.h"
 #include "ibl/shadow_catcher.h"
+#include "ibl/tracer.h"
 
 namespace ibl {
 
@@ -129,13 +130,7 @@ ReferenceResult render_reference(const Scene& scene, const EnvMap& input,
   }
   const PathTracer pt(scene, input);
   const Camera& cam = scene.camera;
-  CatcherCamera cc;
-  cc.position = cam.position;
-  cc.forward = cam.look_at - cam.position;
-  cc.up = cam.up;
-  cc.vertical_fov = cam.vertical_fov;
-  cc.width = cam.width;
-  cc.height = cam.height;
+  const CatcherCamera cc = catcher_camera(cam);
 
   std::optional<ShadowCatcher> catcher;
   if (scene.floor.enabled) {

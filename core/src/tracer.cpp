@@ -325,6 +325,17 @@ class Floor {
 
 }  // namespace
 
+CatcherCamera catcher_camera(const Camera& cam) {
+  CatcherCamera cc;
+  cc.position = cam.position;
+  cc.forward = cam.look_at - cam.position;
+  cc.up = cam.up;
+  cc.vertical_fov = cam.vertical_fov;
+  cc.width = cam.width;
+  cc.height = cam.height;
+  return cc;
+}
+
 RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress) {
   const auto start = std::chrono::steady_clock::now();
   scene.validate();
@@ -339,13 +350,7 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
   const Floor floor(scene, lighting, shader, spp);
 
   const Camera& cam = scene.camera;
-  CatcherCamera cc;
-  cc.position = cam.position;
-  cc.forward = cam.look_at - cam.position;
-  cc.up = cam.up;
-  cc.vertical_fov = cam.vertical_fov;
-  cc.width = cam.width;
-  cc.height = cam.height;
+  const CatcherCamera cc = catcher_camera(cam);
 
   RenderResult out;
   out.width = cam.width;

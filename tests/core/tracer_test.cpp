@@ -46,17 +46,6 @@ Scene sphere_scene(const Material& m, int size = 24) {
   return s;
 }
 
-CatcherCamera catcher_camera(const Camera& c) {
-  CatcherCamera cc;
-  cc.position = c.position;
-  cc.forward = c.look_at - c.position;
-  cc.up = c.up;
-  cc.vertical_fov = c.vertical_fov;
-  cc.width = c.width;
-  cc.height = c.height;
-  return cc;
-}
-
 // The centre ray of pixel (x, y) (always) and its hit with the scene's object 0, if any.
 bool pixel_hit(const Scene& s, int x, int y, Vec3* p, Vec3* n, Vec3* dir) {
   const Vec3 d = camera_ray(catcher_camera(s.camera), x + 0.5, y + 0.5).normalized();

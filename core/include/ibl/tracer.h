@@ -39,6 +39,7 @@
 #include "ibl/prefilter.h"
 #include "ibl/progress.h"
 #include "ibl/scene.h"
+#include "ibl/shadow_catcher.h"
 
 namespace ibl {
 
@@ -88,5 +89,8 @@ struct RenderResult {
 // thread schedule. Cancellable (Error(kCancelled)); throws Error(kInvalidArgument) for a
 // scene that fails validate() or a map that is missing from `lighting`.
 RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress = {});
+
+// The scene's camera as the pinhole of shadow_catcher.h, whose camera_ray() both tracers use.
+CatcherCamera catcher_camera(const Camera& camera);
 
 }  // namespace ibl
