@@ -11,3 +11,21 @@ add_test(NAME convention_povray
          COMMAND ${IBL_TEST_PYTHON} ${IBL_CONVENTION_TESTS}/test_povray_convention.py
                  --ibl $<TARGET_FILE:ibl> --out ${CMAKE_CURRENT_BINARY_DIR}/conventions_povray)
 set_tests_properties(convention_povray PROPERTIES LABELS "povray" TIMEOUT 120)
+
+# POV-Ray renders the five-sphere scene as `ibl render` does (ibl export-pov; issue 7). Its
+# renders are cached under the build folder by a hash of the scene, map and arguments.
+add_test(NAME reference_povray
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_povray_reference.py
+                 --ibl $<TARGET_FILE:ibl> --examples ${PROJECT_SOURCE_DIR}/examples
+                 --sunrise /usr/share/blender/datafiles/studiolights/world/sunrise.exr
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/povray_reference)
+set_tests_properties(reference_povray PROPERTIES LABELS "povray" TIMEOUT 600)
+
+# Cycles renders the five-sphere example as `ibl render` does (numbers on masked regions).
+# Cycles renders are cached under the build folder by a hash of the script, the map and the
+# arguments: a rerun costs about 10 s (the tracer's renders).
+add_test(NAME reference_cycles
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cycles/test_cycles_reference.py
+                 --ibl $<TARGET_FILE:ibl> --examples ${PROJECT_SOURCE_DIR}/examples
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cycles_reference)
+set_tests_properties(reference_cycles PROPERTIES LABELS "blender" TIMEOUT 600)
