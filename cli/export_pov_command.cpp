@@ -1,6 +1,7 @@
 // `ibl export-pov SCENE -o DIR`: the scene for POV-Ray 3.7 (ibl/pov_export.h). Writes
-// DIR/residual.exr (the map without its sun, float), DIR/scene.pov and DIR/scene_empty.pov
-// (no objects: the "without" render of the differential floor). Render from DIR:
+// DIR/residual.exr (the map without its sun, float), DIR/scene.pov, DIR/scene_empty.pov
+// (no objects: the "without" render of the differential floor) and DIR/scene_occluders.pov
+// (the objects black: the floor's ratio as the shadow catcher defines it). Render from DIR:
 //   cd DIR && povray -D -A +FE +W.. +H.. +Oscene.exr scene.pov
 #include <chrono>
 #include <cstdio>
@@ -32,6 +33,7 @@ struct ExportPovArgs {
   int height = 0;
   int radiosity_count = 0;
   int area_light_size = 0;
+  int radiosity_recursion = 0;
   bool no_radiosity = false;
   bool force = false;
 };
@@ -70,11 +72,12 @@ void run_export(const ExportPovArgs& a) {
   const std::string residual = (dir / "residual.exr").string();
   const std::string pov = (dir / "scene.pov").string();
   const std::string pov_empty = (dir / "scene_empty.pov").string();
+  const std::string pov_occluders = (dir / "scene_occluders.pov").string();
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + a.output + "' exists and is not a folder");
   }
-  for (const std::string& f : {residual, pov, pov_empty}) {
+  for (const std::string& f : {residual, pov, pov_empty, pov_occluders}) {
     if (!a.force && fs::exists(f, ec)) {
       throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
     }
@@ -113,10 +116,14 @@ void run_export(const ExportPovArgs& a) {
   ibl::PovExportSettings ps;
   if (a.radiosity_count > 0) ps.radiosity.count = a.radiosity_count;
   if (a.area_light_size > 0) ps.area_light_size = a.area_light_size;
+  if (a.radiosity_recursion > 0) ps.radiosity.recursion_limit = a.radiosity_recursion;
   ps.radiosity.enabled = !a.no_radiosity;
   ps.comment = "scene '" + a.scene + "', map '" + map_path + "'";
   std::vector<std::string> notes;
   const std::string text = ibl::export_povray(scene, has_sun ? &sun : nullptr, "residual.exr", ps, &notes);
+  ps.black_objects = true;
+  const std::string text_occluders = ibl::export_povray(scene, has_sun ? &sun : nullptr, "residual.exr", ps);
+  ps.black_objects = false;
   ps.objects = false;
   const std::string text_empty = ibl::export_povray(scene, has_sun ? &sun : nullptr, "residual.exr", ps);
 
@@ -126,10 +133,11 @@ void run_export(const ExportPovArgs& a) {
   ibl::save_envmap(residual, sky, so);
   write_text(pov, text);
   write_text(pov_empty, text_empty);
+  write_text(pov_occluders, text_occluders);
   for (const std::string& n : notes) std::fprintf(stderr, "ibl: warning: %s\n", n.c_str());
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %s, %s and %s in %.2f s\nrender: cd %s && povray -D -A +FE +W%d +H%d +Oscene.exr scene.pov\n",
-              residual.c_str(), pov.c_str(), pov_empty.c_str(), total, a.output.c_str(), scene.camera.width,
+  std::printf("wrote %s, %s, %s and %s in %.2f s\nrender: cd %s && povray -D -A +FE +W%d +H%d +Oscene.exr scene.pov\n",
+              residual.c_str(), pov.c_str(), pov_empty.c_str(), pov_occluders.c_str(), total, a.output.c_str(), scene.camera.width,
               scene.camera.height);
 }
 
@@ -138,13 +146,16 @@ void run_export(const ExportPovArgs& a) {
 void add_export_pov_command(CLI::App& app) {
   auto args = std::make_shared<ExportPovArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "export-pov", "Export a scene file to POV-Ray 3.7 (residual.exr, scene.pov, scene_empty.pov)");
+      "export-pov", "Export a scene file to POV-Ray 3.7 (residual.exr, scene.pov, scene_empty.pov, scene_occluders.pov)");
   cmd->add_option("scene", args->scene, "Scene file (.json, see docs/scene_format.md)")->required();
   cmd->add_option("-o,--output", args->output, "Output folder")->required();
   cmd->add_option("--width", args->width, "Override the camera's width")->check(CLI::Range(1, 16384));
   cmd->add_option("--height", args->height, "Override the camera's height")->check(CLI::Range(1, 16384));
   cmd->add_option("--radiosity-count", args->radiosity_count, "Radiosity samples (default 10000, DESIGN.md 6)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--radiosity-recursion", args->radiosity_recursion,
+                  "Radiosity bounces (default 1, DESIGN.md 6; 2 adds light between objects)")
+      ->check(CLI::Range(1, 20));
   cmd->add_flag("--no-radiosity", args->no_radiosity, "Leave radiosity off (the sun and mirrors only)");
   cmd->add_option("--area-light-size", args->area_light_size, "Elements per side of the sun's area light (9)")
       ->check(CLI::Range(2, 64));

@@ -118,12 +118,12 @@ void write_camera(std::ostringstream& o, const Camera& cam, int width, int heigh
 }
 
 void write_sky(std::ostringstream& o, const EnvironmentSpec& env, const std::string& sky) {
-  o << "// The residual map (Blender's convention) as map_type 1: mirrored in x to turn\n"
+  o << "// The residual map (Blender's convention) as map_type 1, bilinear as our lookup (interpolate 2): mirrored in x to turn\n"
     << "// u = 0.5 - atan2(y, x)/2pi into POV's atan2(y, x)/2pi; the environment's rotation about +Z\n"
     << "// is about POV's +Y with the opposite sign; the intensity is the emission.\n"
     << "sky_sphere {\n"
     << "  pigment {\n"
-    << "    image_map { exr \"" << sky << "\" gamma 1.0 map_type 1 }\n"
+    << "    image_map { exr \"" << sky << "\" gamma 1.0 map_type 1 interpolate 2 }\n"
     << "    scale <-1, 1, 1>\n"
     << "    rotate <0, " << num(-env.rotation * 180 / kPi) << ", 0>\n"
     << "  }\n"
@@ -236,7 +236,10 @@ std::string export_povray(const Scene& scene, const DiskLight* sun, const std::s
     const std::string label = "objects[" + std::to_string(i) + "]" + (obj.name.empty() ? "" : " '" + obj.name + "'");
     const Material& mat = scene.materials[static_cast<std::size_t>(obj.material)];
     std::string comment;
-    const std::string tex = material_texture(mat, &comment);
+    const std::string tex = settings.black_objects
+                                ? "texture { pigment { rgb 0 } finish { ambient 0 emission 0 diffuse 0 } }"
+                                : material_texture(mat, &comment);
+    if (settings.black_objects) comment = "black: a pure occluder";
     const Shape* shape = obj.shape.get();
     std::string geometry;
     if (const auto* sp = dynamic_cast<const SphereShape*>(shape)) {

@@ -13,8 +13,9 @@
 //    2 tan(fov/2) W/H, `up` = the image's up of length 2 tan(fov/2). POV-Ray shoots
 //    direction + (s - 1/2) right + (1/2 - t) up, which is camera_ray: same vertical fov, same
 //    aspect, not mirrored.
-//  - The residual map as `sky_sphere { pigment { image_map { exr "..." gamma 1.0 map_type 1 }
-//    scale <-1, 1, 1> rotate <0, -rotation, 0> } emission rgb intensity }`. The file is in
+//  - The residual map as `sky_sphere { pigment { image_map { exr "..." gamma 1.0 map_type 1
+//    interpolate 2 } scale <-1, 1, 1> rotate <0, -rotation, 0> } emission rgb intensity }`:
+//    bilinear, which matches EnvMap::lookup to 1e-4 (measured on the mirror sphere). The file is in
 //    Blender's convention (u = 0.5 - atan2(y, x)/2pi), map_type 1 reads
 //    s = atan2(y, x)/2pi after the frame change: the mirror x -> -x turns one into the other
 //    (same rows, t = acos(z)/pi in both). The rotation about world +Z is a rotation about POV's
@@ -44,7 +45,9 @@
 //    scene's floor is enabled, a visible white (floor_albedo) diffuse `plane { y, height }`
 //    with `no_shadow no_reflection no_radiosity`: the objects neither see it in mirrors nor
 //    get light from it, as our invisible floor. Export the scene twice (with and without
-//    objects); ratio = render_with / render_without on the floor pixels.
+//    objects); ratio = render_with / render_without on the floor pixels. With lit objects the
+//    floor also gets the light they reflect (Debevec 1998); with `black_objects` only their
+//    occlusion counts, as in our catcher and Cycles'.
 #pragma once
 
 #include <string>
@@ -76,6 +79,10 @@ struct PovExportSettings {
   int width = 0;   // > 0 overrides the scene camera's width (only the aspect enters the .pov)
   int height = 0;  // > 0 overrides its height
   bool objects = true;       // false: leave every object out (the "without" render of the floor)
+  // Every object black (no diffuse, no reflection): pure occluders. The floor's ratio with
+  // them over the empty scene is the shadow catcher's ratio exactly (occlusion only, no light
+  // bounced from the objects onto the floor), which the full differential render includes.
+  bool black_objects = false;
   bool floor = true;         // a visible diffuse plane at the floor height, if the floor is enabled
   double floor_albedo = 1;   // its grey albedo
   bool sun_disc = true;      // the sun's disc seen by the camera and mirrors
