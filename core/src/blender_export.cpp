@@ -108,7 +108,7 @@ double scene_extent(const Scene& s, double far_size) {
   return std::max(extent, 2 * far_size) * 2;
 }
 
-std::string mesh_entry(const SceneObject& o, const ShapeSource& src, const Scene& scene) {
+std::string mesh_entry(const ShapeSource& src, const Scene& scene) {
   TriangleMesh mesh = load_obj(resolve_scene_path(scene, src.file));
   transform_mesh(&mesh, src.scale, src.translate);
   std::ostringstream out;
@@ -134,7 +134,6 @@ std::string mesh_entry(const SceneObject& o, const ShapeSource& src, const Scene
     }
     out << "]";
   }
-  (void)o;
   return out.str();
 }
 
@@ -324,7 +323,7 @@ def box(scene, item, material):
 
 
 def plane(scene, item, material):
-    """A square of half-side `size` (an infinite plane: FAR_SIZE) through `point`."""
+    """A square of half-side `size` (an infinite plane: the exporter's far_size) through `point`."""
     n = Vector(item["normal"]).normalized()
     u = Vector(item["u"])
     v = Vector(item["v"])
@@ -571,7 +570,7 @@ std::string export_blender_script(const Scene& scene, const std::vector<ShapeSou
     } else if (dynamic_cast<const MeshShape*>(shape)) {
       if (!src || src->type != "mesh") invalid("object " + std::to_string(i) + " ('" + o.name + "') is a mesh: its description is missing");
       s << "    # " << comment(src->file) << " x " << num(src->scale) << " + " << vec(src->translate) << "\n";
-      s << head << "type=\"mesh\",\n         " << mesh_entry(o, *src, scene) << "),\n";
+      s << head << "type=\"mesh\",\n         " << mesh_entry(*src, scene) << "),\n";
       ++source_planes_meshes;
     } else if (dynamic_cast<const MandelbulbShape*>(shape)) {
       s << "    # skipped: '" << comment(o.name) << "' is a Mandelbulb, which has no mesh to give Cycles\n";

@@ -58,10 +58,16 @@ def luminance(rgb):
     return rgb @ LUMA
 
 
-def file_hash(path, h):
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
+def map_hash(path, h):
+    """The map's size and pixels (not its file bytes: a rewritten EXR may carry a new date)."""
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise RuntimeError(f"cannot open {path}: {oiio.geterror()}")
+    spec = inp.spec()
+    px = inp.read_image(format=oiio.FLOAT)
+    inp.close()
+    h.update(f"{spec.width}x{spec.height}x{spec.nchannels}".encode())
+    h.update(np.ascontiguousarray(px).tobytes())
 
 
 def make_scene(examples, map_path, width, height, out_path, rotation=None, objects=True,
@@ -113,7 +119,7 @@ def cycles_render(blender, script_path, cache_dir, args=(), log=None):
         text = f.read()
     h = hashlib.sha256()
     h.update(text.encode())
-    file_hash(script_map(text), h)
+    map_hash(script_map(text), h)
     h.update(json.dumps(list(args)).encode())
     os.makedirs(cache_dir, exist_ok=True)
     key = h.hexdigest()[:24]
