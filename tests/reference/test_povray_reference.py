@@ -20,6 +20,7 @@ Exits non-zero on a failed assertion or if POV-Ray is missing.
 """
 import argparse
 import os
+import subprocess
 import sys
 import time
 
@@ -167,6 +168,34 @@ def main():
               f"{name}: mirror sphere mean within {100 * MIRROR_MEAN_TOL:.0f}% (ours at the pixel centre, as POV-Ray)")
         check(res["plain"][3][0] <= FLOOR_RATIO_TOL,
               f"{name}: floor ratio (occluders) mean |diff| {res['plain'][3][0]:.4f} <= {FLOOR_RATIO_TOL}")
+    # The command's refusals and its other examples (skipped shapes, their POV-Ray syntax).
+    print("\n== export-pov on the other examples and its refusals")
+    sub = os.path.join(out, "cli")
+    os.makedirs(sub, exist_ok=True)
+    first = subprocess.run([args.ibl, "export-pov", os.path.join(args.examples, "open_box.json"), "-o", sub,
+                            "--force", "--no-radiosity", "--width", "16", "--height", "9"],
+                           capture_output=True, text=True)
+    again = subprocess.run([args.ibl, "export-pov", os.path.join(args.examples, "open_box.json"), "-o", sub],
+                           capture_output=True, text=True)
+    check(first.returncode == 0 and "mesh skipped" in first.stderr,
+          "export-pov open_box.json: written, the mesh named as skipped")
+    check(again.returncode != 0 and "exists" in again.stderr and "--force" in again.stderr,
+          f"export-pov refuses to overwrite without --force ({again.stderr.strip()[:80]})")
+    for example in ("open_box.json", "mandelbulb.json"):
+        d = os.path.join(sub, example.split(".")[0])
+        res = subprocess.run([args.ibl, "export-pov", os.path.join(args.examples, example), "-o", d, "--force",
+                              "--no-radiosity", "--width", "16", "--height", "9"], capture_output=True, text=True)
+        ok = res.returncode == 0
+        for f in ("scene.pov", "scene_empty.pov", "scene_occluders.pov"):
+            if not ok:
+                break
+            if os.path.exists(os.path.join(d, "test.exr")):
+                os.remove(os.path.join(d, "test.exr"))  # never read a stale render
+            r = subprocess.run([povray, "-D", "-A", "+FE", "+W16", "+H9", "+Otest.exr", f], cwd=d,
+                               capture_output=True, text=True)
+            ok = r.returncode == 0 and os.path.exists(os.path.join(d, "test.exr"))
+        check(ok, f"{example}: exported and all three .pov files render in POV-Ray")
+
     print(f"\nPOV-Ray reference test: {time.monotonic() - start:.1f} s wall"
           + ("" if not failures else f"; {len(failures)} FAILED"))
     return 1 if failures else 0
