@@ -13,7 +13,8 @@ for arg in "$@"; do
     --quick) ctest_args+=(-LE "blender|povray") ;;
     --sanitize)
       build=build-sanitize
-      cmake_args+=(-DIBL_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo)
+      # The benchmarks are built (and so kept compiling) by the Release pass only.
+      cmake_args+=(-DIBL_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIBL_BUILD_BENCHMARKS=OFF)
       ctest_args+=(-L "unit|cli")
       export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
       export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
