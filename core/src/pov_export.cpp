@@ -251,14 +251,28 @@ std::string export_povray(const Scene& scene, const DiskLight* sun, const std::s
       o << "// " << label << ": a Mandelbulb: POV-Ray has no distance-estimated fractal primitive; skipped.\n\n";
       note(label + ": Mandelbulb skipped (no POV-Ray primitive)");
       continue;
-    } else if (dynamic_cast<const MeshShape*>(shape) != nullptr) {
-      o << "// " << label << ": a mesh: MeshShape does not expose its triangles yet; skipped.\n\n";
-      note(label + ": mesh skipped (MeshShape exposes no triangles)");
-      continue;
-    } else if (dynamic_cast<const PlaneShape*>(shape) != nullptr) {
-      o << "// " << label << ": a plane: PlaneShape does not expose its point and normal yet; skipped.\n\n";
-      note(label + ": plane skipped (PlaneShape exposes no geometry)");
-      continue;
+    } else if (const auto* me = dynamic_cast<const MeshShape*>(shape)) {
+      // mesh2 with the same triangles (flat: the OBJ's normals are not carried over).
+      const TriangleMesh& m = me->mesh();
+      std::ostringstream g;
+      g << "mesh2 {\n  vertex_vectors { " << m.positions.size();
+      for (const Vec3& p : m.positions) g << ",\n    " << pov(p);
+      g << " }\n  face_indices { " << m.triangles.size();
+      for (const auto& t : m.triangles) g << ",\n    <" << t[0] << ", " << t[1] << ", " << t[2] << ">";
+      g << " }";
+      geometry = g.str();
+      if (!m.normals.empty()) note(label + ": mesh exported flat (its vertex normals are not carried over)");
+    } else if (const auto* pl = dynamic_cast<const PlaneShape*>(shape)) {
+      if (std::isfinite(pl->half_size())) {
+        // A square: a polygon of its four corners (closed by repeating the first).
+        const double h = pl->half_size();
+        const Vec3 c[4] = {pl->point() - pl->u() * h - pl->v() * h, pl->point() + pl->u() * h - pl->v() * h,
+                           pl->point() + pl->u() * h + pl->v() * h, pl->point() - pl->u() * h + pl->v() * h};
+        geometry = "polygon {\n  5, " + pov(c[0]) + ", " + pov(c[1]) + ", " + pov(c[2]) + ", " + pov(c[3]) + ", " + pov(c[0]);
+      } else {
+        // POV-Ray's plane is {normal, d} with normal . x = d.
+        geometry = "plane {\n  " + pov(pl->normal()) + ", " + num(pl->normal().dot(pl->point()));
+      }
     } else {
       o << "// " << label << ": a shape of unknown type; skipped.\n\n";
       note(label + ": unknown shape skipped");

@@ -177,8 +177,9 @@ def main():
                            capture_output=True, text=True)
     again = subprocess.run([args.ibl, "export-pov", os.path.join(args.examples, "open_box.json"), "-o", sub],
                            capture_output=True, text=True)
-    check(first.returncode == 0 and "mesh skipped" in first.stderr,
-          "export-pov open_box.json: written, the mesh named as skipped")
+    pov_text = open(os.path.join(sub, "scene.pov")).read() if first.returncode == 0 else ""
+    check(first.returncode == 0 and "mesh2" in pov_text and "face_indices { 60" in pov_text,
+          "export-pov open_box.json: written, the mesh as a mesh2 of its 60 triangles")
     check(again.returncode != 0 and "exists" in again.stderr and "--force" in again.stderr,
           f"export-pov refuses to overwrite without --force ({again.stderr.strip()[:80]})")
     for example in ("open_box.json", "mandelbulb.json"):

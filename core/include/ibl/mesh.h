@@ -39,6 +39,7 @@ class MeshShape final : public Shape {
   bool occludes(const Ray& ray, double t_min, double t_max) const override;
   Bounds bounds() const override { return nodes_.empty() ? Bounds{} : nodes_[0].bounds; }
 
+  const TriangleMesh& mesh() const { return mesh_; }  // as given (degenerate triangles too)
   std::size_t triangle_count() const { return order_.size(); }
   std::size_t node_count() const { return nodes_.size(); }
 

@@ -87,6 +87,12 @@ class PlaneShape final : public Shape {
              double half_size = std::numeric_limits<double>::infinity());
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   Bounds bounds() const override;
+  const Vec3& point() const { return point_; }
+  const Vec3& normal() const { return normal_; }  // unit
+  double half_size() const { return half_size_; }
+  // The square's frame (make_frame(normal)): its corners are point +- u h +- v h.
+  const Vec3& u() const { return u_; }
+  const Vec3& v() const { return v_; }
 
  private:
   Vec3 point_;
