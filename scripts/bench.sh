@@ -5,7 +5,10 @@
 #  - the tracer on the five-sphere scene against the brute-force path tracer, with the
 #    built-in sky, sunrise.exr and studio.exr: docs/render_bench.csv, docs/render_chart.png
 #    (about 5 minutes);
-#  - where methods fail: docs/stability.md (about 3 minutes).
+#  - where methods fail: docs/stability.md (about 15 minutes, most of it the always-exact row);
+#  - Cycles (1-1024 samples) and POV-Ray (radiosity counts 100-1600) on the same scene against
+#    the same reference: docs/cycles_bench.csv, docs/povray_bench.csv, docs/reference_chart.png
+#    (about 40 minutes).
 # Existing results are kept unless --force.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,3 +43,13 @@ fi
 if [ ! -e docs/stability.md ] || [ $force -eq 1 ]; then
   ./build/bench/ibl_bench_stability docs/stability.md examples "$maps"/sunrise.exr
 fi
+if [ ! -e docs/cycles_bench.csv ] || [ ! -e docs/povray_bench.csv ] || [ $force -eq 1 ]; then
+  [ -e build/bench/render/render_bench.csv ] || ./build/bench/ibl_bench_render build/bench/render/render_bench.csv \
+      examples builtin:sky "$maps"/sunrise.exr "$maps"/studio.exr
+  /usr/bin/python3 scripts/bench_cycles.py --ibl build/cli/ibl --bench-csv build/bench/render/render_bench.csv \
+      --out docs/cycles_bench.csv
+  /usr/bin/python3 scripts/bench_povray.py --ibl build/cli/ibl --examples examples \
+      --reference-dir build/bench/render --out build/bench/povray --csv docs/povray_bench.csv \
+      "$maps"/sunrise.exr "$maps"/studio.exr --counts 100 400 1600
+fi
+/usr/bin/python3 scripts/chart_references.py docs/cycles_bench.csv docs/povray_bench.csv docs/reference_chart.png
