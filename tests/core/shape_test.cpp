@@ -71,7 +71,9 @@ TEST(Mandelbulb, EstimateIsPositiveOutsideAndTheTraceStopsOnTheSurface) {
   // at t ~ 0.
   SurfaceHit h2;
   const Vec3 start = ray.origin + ray.direction * h.t + h.normal * h.offset;
-  if (bulb.intersect(Ray{start, h.normal}, 0, 100, &h2)) EXPECT_GT(h2.t, h.offset);
+  if (bulb.intersect(Ray{start, h.normal}, 0, 100, &h2)) {
+    EXPECT_GT(h2.t, h.offset);
+  }
   EXPECT_FALSE(bulb.intersect(Ray{Vec3(0, -5, 3), Vec3(0, 1, 0)}, 0, 100, &h));  // above it
   p.epsilon = 0;
   EXPECT_THROW(MandelbulbShape{p}, Error);
