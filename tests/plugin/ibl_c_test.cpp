@@ -4,6 +4,7 @@
 #include "ibl_c.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -43,9 +44,11 @@ bool contains(const std::string& text, const std::string& part) {
 }
 
 // The built-in sky at 128 x 64, written once as a float EXR: the test input whose sun is known.
+// One file per process: ctest runs every test in its own process, in parallel, and a shared
+// file could be removed and rewritten by another test while this one reads or hashes it.
 const std::string& sky_exr() {
   static const std::string path = [] {
-    const std::string dir = scratch("sky");
+    const std::string dir = scratch("sky_" + std::to_string(::getpid()));
     const std::string p = dir + "/sky.exr";
     ibl::save_envmap(p, ibl::make_sky(128, 64));
     return p;
