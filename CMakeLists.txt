@@ -42,12 +42,9 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(cli)
-# The C ABI shared library and the Blender addon zip (their own CMakeLists).
-foreach(part plugin addon)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
-endforeach()
+# The C ABI shared library and the Blender addon zip.
+add_subdirectory(plugin)
+add_subdirectory(addon)
 if(IBL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,7 +1,10 @@
 # The installable Blender addon: prefiltered_ibl.zip holding prefiltered_ibl/*.py and
 # prefiltered_ibl/lib/libibl_c.so (the C ABI library, target ibl_c). Install it in Blender with
 # Edit > Preferences > Add-ons > Install... (or bpy.ops.preferences.addon_install).
-file(GLOB IBL_ADDON_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/*.py)
+set(IBL_ADDON_MODULES __init__ jobs lobes manifest native operators panels paths pipeline properties
+    rotation scene_setup world_source)
+list(TRANSFORM IBL_ADDON_MODULES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/ OUTPUT_VARIABLE IBL_ADDON_PY)
+list(TRANSFORM IBL_ADDON_PY APPEND .py)
 set(IBL_ADDON_ZIP ${CMAKE_BINARY_DIR}/prefiltered_ibl.zip)
 set(_stage ${CMAKE_CURRENT_BINARY_DIR}/stage)
 

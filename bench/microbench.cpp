@@ -1,7 +1,7 @@
 // Google Benchmark timings of the hot loops on the built-in sky (1024 x 512).
 #include <benchmark/benchmark.h>
 
-#include "ibl/exact.h"
+#include "prefilter/exact.h"
 #include "ibl/prefilter.h"
 #include "ibl/sky.h"
 #include "ibl/stats.h"

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "output_files.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
 #include "ibl/median_cut.h"
@@ -137,33 +138,6 @@ SiblSun read_sibl_sun(const std::string& path) {
   return s;
 }
 
-// Writes text atomically, and without replacing an existing file unless `overwrite`: the text
-// goes to a temporary file beside `path`, which is then renamed (overwrite) or hard-linked,
-// which fails if `path` exists.
-void write_text(const std::string& path, const std::string& text, bool overwrite) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ignore;
-      fs::remove(tmp, ignore);
-      throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + tmp + "'");
-    }
-  }
-  std::error_code ec;
-  if (overwrite) {
-    fs::rename(tmp, path, ec);
-  } else {
-    fs::create_hard_link(tmp, path, ec);
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    if (ec && fs::exists(path)) throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + path + "' exists (use --force to replace)");
-  }
-  if (ec) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + path + "': " + ec.message());
-}
-
 nlohmann::json region_json(const ibl::BrightRegion& r, ibl::Convention convention) {
   const ibl::Vec2 st = ibl::direction_to_image(convention, r.light.direction);
   return {{"direction", vec_json(r.light.direction)},
@@ -203,13 +177,7 @@ void run_analyze(const AnalyzeArgs& a) {
     json_path = (fs::path(a.output) / "analysis.json").string();
     residual_path = (fs::path(a.output) / "residual.exr").string();
   }
-  if (!a.force) {
-    for (const std::string& f : {json_path, residual_path, a.sibl}) {
-      if (!f.empty() && fs::exists(f)) {
-        throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
-      }
-    }
-  }
+  refuse_existing({json_path, residual_path, a.sibl}, a.force);
   const SiblSun theirs = a.compare_sibl.empty() ? SiblSun() : read_sibl_sun(a.compare_sibl);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -304,9 +272,9 @@ void run_analyze(const AnalyzeArgs& a) {
                   fs::path(a.source).stem().string().c_str(), an.sun.irradiance.x, an.sun.irradiance.y,
                   an.sun.irradiance.z, an.sun.half_angle / kDeg, s.color[0], s.color[1], s.color[2], s.multi,
                   s.u, s.v);
-    write_text(a.sibl, buf, a.force);
+    write_text_output(a.sibl, buf, a.force);
   }
-  if (!json_path.empty()) write_text(json_path, j.dump(2) + "\n", a.force);
+  if (!json_path.empty()) write_text_output(json_path, j.dump(2) + "\n", a.force);
 
   if (a.json) {
     std::cout << j.dump(2) << "\n";

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "commands.h"
+#include "output_files.h"
 #include "ibl/blender_export.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
@@ -33,39 +34,10 @@ struct ExportBlenderArgs {
   bool force = false;
 };
 
-void refuse_existing(const std::string& path, bool force) {
-  std::error_code ec;
-  if (!force && fs::exists(path, ec)) {
-    throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + path + "' exists (use --force to replace)");
-  }
-}
-
-// Writes `text` atomically: a temporary file in the same folder, then a rename.
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "'" + path + "': cannot be written");
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw ibl::Error(ibl::ErrorCode::kWriteFailed, "'" + path + "': writing failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw ibl::Error(ibl::ErrorCode::kWriteFailed, "'" + path + "': cannot be replaced (" + ec.message() + ")");
-  }
-}
-
 void run_export_blender(const ExportBlenderArgs& a) {
   const ibl::Scene scene = ibl::load_scene(a.scene);
   const std::vector<ibl::ShapeSource> sources = ibl::read_shape_sources(a.scene);
-  refuse_existing(a.output, a.force);
+  refuse_existing({a.output}, a.force);
   const fs::path script(a.output);
   const fs::path stem = script.parent_path() / script.stem();
 
@@ -83,7 +55,7 @@ void run_export_blender(const ExportBlenderArgs& a) {
   if (map == "builtin:sky") {
     // The tracer makes the built-in sky at 1024 x 512 (cli/map_source.h): the same map.
     sky_file = stem.string() + "_sky.exr";
-    refuse_existing(sky_file, a.force);
+    refuse_existing({sky_file}, a.force);
     map = sky_file;
   } else if (map.rfind("builtin:", 0) == 0) {
     throw ibl::Error(ibl::ErrorCode::kInvalidArgument,
@@ -102,7 +74,7 @@ void run_export_blender(const ExportBlenderArgs& a) {
     ibl::save_envmap(sky_file, ibl::make_sky(1024, 512), so);
     std::printf("wrote %s (the built-in sky, 1024x512)\n", sky_file.c_str());
   }
-  write_text(a.output, text);
+  write_text_output(a.output, text, a.force);
   std::printf("wrote %s: %d samples, renders %s\n"
               "  blender -b --factory-startup --python-exit-code 1 --python %s\n",
               a.output.c_str(), st.samples, st.output.c_str(), a.output.c_str());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "output_files.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
 #include "ibl/pov_export.h"
@@ -38,29 +39,6 @@ struct ExportPovArgs {
   bool force = false;
 };
 
-// Writes `text` to `path` through a temporary file in the same folder and a rename, so a
-// failure never leaves a half-written file.
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + tmp + "'");
-    f << text;
-    f.close();
-    if (!f) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot write '" + tmp + "'");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot rename to '" + path + "': " + ec.message());
-  }
-}
-
 void run_export(const ExportPovArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   ibl::Scene scene = ibl::load_scene(a.scene);
@@ -77,11 +55,7 @@ void run_export(const ExportPovArgs& a) {
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + a.output + "' exists and is not a folder");
   }
-  for (const std::string& f : {residual, pov, pov_empty, pov_occluders}) {
-    if (!a.force && fs::exists(f, ec)) {
-      throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
-    }
-  }
+  refuse_existing({residual, pov, pov_empty, pov_occluders}, a.force);
   fs::create_directories(dir, ec);
   if (ec) throw ibl::Error(ibl::ErrorCode::kWriteFailed, "cannot create '" + a.output + "': " + ec.message());
 
@@ -131,9 +105,9 @@ void run_export(const ExportPovArgs& a) {
   so.pixel_type = ibl::PixelType::kFloat;
   so.overwrite = a.force;
   ibl::save_envmap(residual, sky, so);
-  write_text(pov, text);
-  write_text(pov_empty, text_empty);
-  write_text(pov_occluders, text_occluders);
+  write_text_output(pov, text, a.force);
+  write_text_output(pov_empty, text_empty, a.force);
+  write_text_output(pov_occluders, text_occluders, a.force);
   for (const std::string& n : notes) std::fprintf(stderr, "ibl: warning: %s\n", n.c_str());
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s, %s, %s and %s in %.2f s\nrender: cd %s && povray -D -A +FE +W%d +H%d +Oscene.exr scene.pov\n",

@@ -17,12 +17,8 @@ int main(int argc, char** argv) {
   ibl_cli::add_prefilter_command(app);
   ibl_cli::add_analyze_command(app);
   ibl_cli::add_render_command(app);
-#ifdef IBL_HAS_EXPORT_POV
   ibl_cli::add_export_pov_command(app);
-#endif
-#ifdef IBL_HAS_EXPORT_BLENDER
   ibl_cli::add_export_blender_command(app);
-#endif
   ibl_cli::install_interrupt_handler();
   try {
     app.parse(argc, argv);

@@ -10,6 +10,7 @@
 #include "ibl/prefilter.h"
 #include "ibl/prefilter_set.h"
 #include "map_options.h"
+#include "output_files.h"
 #include "progress_bar.h"
 
 namespace ibl_cli {
@@ -48,17 +49,6 @@ std::vector<ibl::Lobe> parse_lobes(const std::string& list) {
     lobes.push_back(ibl::Lobe::phong(n));
   }
   return lobes;
-}
-
-// The library says "ask to overwrite"; on the command line, the way to ask is --force.
-template <class F>
-void with_force_hint(F&& f) {
-  try {
-    f();
-  } catch (const ibl::Error& e) {
-    if (e.code() != ibl::ErrorCode::kFileExists) throw;
-    throw ibl::Error(e.code(), std::string(e.what()) + " (use --force to replace)");
-  }
 }
 
 void run_prefilter(PrefilterArgs& a) {

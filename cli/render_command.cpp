@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "output_files.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
@@ -137,12 +138,7 @@ void run_render(const RenderArgs& a) {
   scene.validate();
   const std::string stem = output_stem(a.output);
   const std::string exr = stem + ".exr", png = stem + ".png";
-  for (const std::string& f : {exr, png}) {
-    std::error_code ec;
-    if (!a.force && fs::exists(f, ec)) {
-      throw ibl::Error(ibl::ErrorCode::kFileExists, "'" + f + "' exists (use --force to replace)");
-    }
-  }
+  refuse_existing({exr, png}, a.force);
   const std::string map_path = ibl::resolve_scene_path(scene, scene.environment.map);
   const ibl::Lighting lighting = lighting_for(scene, a, map_path);
   if (lighting.has_sun) {

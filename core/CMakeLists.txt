@@ -1,9 +1,40 @@
 # ibl_core: the library. No Blender, no printing, no exit: errors are thrown as ibl::Error
-# and caught at the C ABI and in the CLI.
-file(GLOB IBL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# and caught at the C ABI and in the CLI. The layers (core/README.md), bottom up; a folder
+# uses only the folders listed before it.
+set(IBL_CORE_BASE      base/error.cpp base/progress.cpp)
+set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.cpp sphere/frame.cpp
+                       sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
+                       sphere/stats.cpp)
+set(IBL_CORE_IO        io/atomic_file.cpp io/image_io.cpp io/content_hash.cpp io/display.cpp)
+set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
+                       prefilter/exact.cpp prefilter/pyramid.cpp prefilter/spots.cpp
+                       prefilter/sampled.cpp prefilter/prefilter.cpp prefilter/prefilter_set.cpp)
+set(IBL_CORE_LIGHT     light/sun.cpp light/median_cut.cpp light/hybrid.cpp light/occlusion.cpp
+                       light/shadow_catcher.cpp light/sky.cpp)
+set(IBL_CORE_RENDER    render/scene.cpp render/scene_file.cpp render/shape.cpp render/mesh.cpp
+                       render/mandelbulb.cpp render/tracer.cpp render/reference_tracer.cpp)
+set(IBL_CORE_EXPORT    export/pov_export.cpp export/blender_export.cpp)
+
+set(IBL_CORE_SOURCES)
+foreach(layer BASE SPHERE IO PREFILTER LIGHT RENDER EXPORT)
+  foreach(src IN LISTS IBL_CORE_${layer})
+    list(APPEND IBL_CORE_SOURCES src/${src})
+  endforeach()
+endforeach()
+
 add_library(ibl_core STATIC ${IBL_CORE_SOURCES})
-target_include_directories(ibl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Public headers (include/ibl/) are what the CLI, the C ABI, the benchmarks and a library user
+# need; internal headers sit beside their sources and are included as "layer/name.h".
+target_include_directories(ibl_core
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Imath is public: Vec3 and Rgb (include/ibl/types.h) are Imath types.
 target_link_libraries(ibl_core
   PUBLIC Imath::Imath
   PRIVATE OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json)
 target_compile_definitions(ibl_core PUBLIC IBL_VERSION_STRING="${PROJECT_VERSION}")
+
+# The internal headers, for the unit tests and the benchmarks of internals only.
+add_library(ibl_core_internal INTERFACE)
+target_include_directories(ibl_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ibl_core_internal INTERFACE ibl_core)

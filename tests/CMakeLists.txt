@@ -9,8 +9,6 @@
 find_package(Python3 COMPONENTS Interpreter)
 # The Debian interpreter has numpy and OpenImageIO's bindings; a python3 earlier on PATH may not.
 set(IBL_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and OpenImageIO for the tests")
-foreach(suite core cli plugin addon tracer reference)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
-    add_subdirectory(${suite})
-  endif()
+foreach(suite core cli plugin addon reference)
+  add_subdirectory(${suite})
 endforeach()

@@ -1,25 +1,35 @@
-# Unit tests (label "unit"): every *_test.cpp except those that need the blender-data
-# panoramas (*_data_test.cpp, label "blender-data", a binary of their own).
-file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-file(GLOB CORE_DATA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_data_test.cpp)
-list(REMOVE_ITEM CORE_TEST_SOURCES ${CORE_DATA_TEST_SOURCES})
+# Unit tests of the core (label "unit"), one folder per layer as in core/src; the tests that
+# need the blender-data panoramas (*_data_test.cpp, label "blender-data") are a binary of their
+# own. Tests see the internal headers (ibl_core_internal) and the helpers in this folder.
 set(IBL_BLENDER_DATA_DIR /usr/share/blender/datafiles/studiolights/world CACHE PATH
     "Folder of the blender-data panoramas (Debian package blender-data)")
 include(GoogleTest)
 
+set(CORE_TEST_SOURCES
+  sphere/convention_test.cpp sphere/envmap_test.cpp sphere/equirect_test.cpp sphere/frame_test.cpp
+  sphere/rng_test.cpp sphere/sampling_test.cpp sphere/sequence_test.cpp sphere/env_sampler_test.cpp
+  io/image_io_test.cpp
+  prefilter/zonal_test.cpp prefilter/fft_test.cpp prefilter/sh_test.cpp prefilter/exact_test.cpp
+  prefilter/prefilter_test.cpp prefilter/prefilter_set_test.cpp
+  light/sun_test.cpp light/median_cut_test.cpp light/hybrid_test.cpp light/occlusion_test.cpp
+  light/shadow_catcher_test.cpp light/sky_test.cpp
+  render/shape_test.cpp render/mesh_test.cpp render/scene_file_test.cpp render/tracer_test.cpp
+  render/stability_test.cpp)
+set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp)
+
 add_executable(core_tests ${CORE_TEST_SOURCES})
-target_link_libraries(core_tests PRIVATE ibl_core GTest::gtest_main OpenImageIO::OpenImageIO)
+target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(core_tests PRIVATE ibl_core_internal GTest::gtest_main OpenImageIO::OpenImageIO)
 target_compile_definitions(core_tests PRIVATE
   IBL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   IBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 gtest_discover_tests(core_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
-if(CORE_DATA_TEST_SOURCES)
-  add_executable(core_data_tests ${CORE_DATA_TEST_SOURCES})
-  target_link_libraries(core_data_tests PRIVATE ibl_core GTest::gtest_main)
-  target_compile_definitions(core_data_tests PRIVATE
-    IBL_BLENDER_DATA_DIR="${IBL_BLENDER_DATA_DIR}"
-    IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
-  gtest_discover_tests(core_data_tests PROPERTIES LABELS "blender-data" DISCOVERY_TIMEOUT 60 TIMEOUT 900)
-endif()
+add_executable(core_data_tests ${CORE_DATA_TEST_SOURCES})
+target_include_directories(core_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(core_data_tests PRIVATE ibl_core_internal GTest::gtest_main)
+target_compile_definitions(core_data_tests PRIVATE
+  IBL_BLENDER_DATA_DIR="${IBL_BLENDER_DATA_DIR}"
+  IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+gtest_discover_tests(core_data_tests PROPERTIES LABELS "blender-data" DISCOVERY_TIMEOUT 60 TIMEOUT 900)

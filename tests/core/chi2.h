@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "ibl/rng.h"
+#include "sphere/rng.h"
 #include "ibl/types.h"
 
 namespace ibl {

@@ -1,0 +1,311 @@
+#include "ibl/image_io.h"
+
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <new>
+#include <sstream>
+#include <vector>
+
+#include "ibl/atomic_file.h"
+#include "ibl/error.h"
+
+namespace fs = std::filesystem;
+
+namespace ibl {
+
+namespace {
+
+std::string quoted(const std::string& path) { return "'" + path + "'"; }
+
+// The sRGB electro-optical transfer function (IEC 61966-2-1), encoded [0, 1] -> linear.
+float srgb_to_linear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
+
+// OpenImageIO keeps errors per thread and per object; take them and clear both.
+std::string oiio_error(OIIO::ImageInput* in) {
+  std::string msg = in ? in->geterror() : std::string();
+  const std::string global = OIIO::geterror();
+  if (msg.empty()) msg = global;
+  while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+  return msg.empty() ? "no detail given by OpenImageIO" : msg;
+}
+
+bool is_integer_type(const OIIO::TypeDesc& t) {
+  return t.basetype != OIIO::TypeDesc::FLOAT && t.basetype != OIIO::TypeDesc::HALF &&
+         t.basetype != OIIO::TypeDesc::DOUBLE;
+}
+
+}  // namespace
+
+LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
+  LoadedMap result;
+  LoadReport& report = result.report;
+  report.path = path;
+
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) {
+    throw Error(ErrorCode::kFileNotFound, quoted(path) + ": no such file");
+  }
+  if (fs::is_directory(status)) {
+    throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": is a directory, not an image");
+  }
+  // A FIFO, a socket or a device such as /dev/zero would block or never end while
+  // OpenImageIO tries every reader on it.
+  if (!fs::is_regular_file(status)) {
+    throw Error(ErrorCode::kFileUnreadable,
+                quoted(path) + ": is not a regular file (a device, FIFO or socket)");
+  }
+  {
+    errno = 0;
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) {
+      const int err = errno;
+      throw Error(ErrorCode::kFileUnreadable,
+                  quoted(path) + ": cannot be opened for reading (" +
+                      (err != 0 ? std::strerror(err) : "reason unknown") + ")");
+    }
+    if (probe.peek() == std::ifstream::traits_type::eof()) {
+      throw Error(ErrorCode::kNotAnImage, quoted(path) + ": the file is empty (0 bytes)");
+    }
+  }
+
+  // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
+  // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
+  // after dropping alpha. Ask for the colour as stored.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path, &config);
+  if (!in) {
+    throw Error(ErrorCode::kNotAnImage,
+                quoted(path) + ": not a readable image (" + oiio_error(nullptr) + ")");
+  }
+  const OIIO::ImageSpec spec = in->spec();
+  report.format = in->format_name();
+  report.pixel_type = spec.format.c_str();
+  report.source_channels = spec.nchannels;
+
+  if (spec.deep) {
+    throw Error(ErrorCode::kNotAnImage, quoted(path) + ": deep images are not supported");
+  }
+  if (spec.depth > 1) {
+    throw Error(ErrorCode::kBadSize, quoted(path) + ": a volume image (depth " +
+                                         std::to_string(spec.depth) + "), not a 2D map");
+  }
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+    throw Error(ErrorCode::kBadSize, quoted(path) + ": image has zero size (" +
+                                         std::to_string(spec.width) + "x" +
+                                         std::to_string(spec.height) + ", " +
+                                         std::to_string(spec.nchannels) + " channels)");
+  }
+  const std::int64_t pixels = std::int64_t{spec.width} * spec.height;
+  if (pixels > options.max_pixels) {
+    throw Error(ErrorCode::kTooLarge,
+                quoted(path) + ": " + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + " is over the pixel budget of " +
+                    std::to_string(options.max_pixels) + " pixels");
+  }
+  if (spec.width != 2 * spec.height) {
+    report.warnings.push_back(quoted(path) + ": aspect is " + std::to_string(spec.width) +
+                              "x" + std::to_string(spec.height) +
+                              ", not 2:1; read as equirectangular anyway");
+  }
+  const int nch = spec.nchannels;
+  if (nch > 4) {
+    report.warnings.push_back(quoted(path) + ": " + std::to_string(nch) +
+                              " channels; using the first three as RGB");
+  }
+
+  // The colour channels: every channel but alpha, in file order (OpenImageIO puts R, G, B, A
+  // first). Three or more give RGB from the first three; one or two (grey, grey + alpha)
+  // give grey replicated.
+  std::vector<int> colour;
+  for (int c = 0; c < nch; ++c) {
+    if (c != spec.alpha_channel) colour.push_back(c);
+  }
+  if (colour.empty()) colour.push_back(0);  // a lone alpha channel: read it as grey
+  const int used = colour.size() >= 3 ? 3 : 1;
+  colour.resize(static_cast<std::size_t>(used));
+  // Read only the channels used when they are adjacent (the usual case): a file with many
+  // extra channels then costs no more memory than RGB.
+  const bool adjacent = colour.back() - colour.front() == used - 1;
+  const int chbegin = adjacent ? colour.front() : 0;
+  const int chend = adjacent ? colour.front() + used : nch;
+  const int nread = chend - chbegin;
+
+  EnvMap map;
+  std::vector<float> raw;
+  try {
+    map = EnvMap(spec.width, spec.height, options.convention);
+    if (!(adjacent && used == 3)) raw.resize(static_cast<std::size_t>(pixels) * nread);
+  } catch (const std::bad_alloc&) {
+    throw Error(ErrorCode::kTooLarge, quoted(path) + ": not enough memory for " +
+                                          std::to_string(spec.width) + "x" +
+                                          std::to_string(spec.height) + " pixels");
+  }
+  float* out = map.data();
+  float* dest = raw.empty() ? out : raw.data();
+  if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeDesc::FLOAT, dest)) {
+    throw Error(ErrorCode::kTruncated,
+                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(in.get()) + ")");
+  }
+  // Some readers report a short read only as an error message after a "successful" read.
+  if (in->has_error()) {
+    throw Error(ErrorCode::kTruncated,
+                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(in.get()) + ")");
+  }
+  in->close();
+  if (!raw.empty()) {
+    // Gather the colour channels (or replicate grey) into the map.
+    for (std::int64_t i = 0; i < pixels; ++i) {
+      const float* src = &raw[static_cast<std::size_t>(i) * nread];
+      float* o = &out[3 * static_cast<std::size_t>(i)];
+      for (int k = 0; k < 3; ++k) o[k] = src[colour[used == 3 ? k : 0] - chbegin];
+    }
+    std::vector<float>().swap(raw);
+  }
+
+  // Integer files are display-referred sRGB unless they say they are linear.
+  std::string colorspace = spec.get_string_attribute("oiio:ColorSpace");
+  for (char& ch : colorspace) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const bool says_linear = colorspace == "linear" || colorspace == "lin_srgb" ||
+                           colorspace == "scene_linear";
+  report.srgb_decoded = is_integer_type(spec.format) && !says_linear;
+
+  std::int64_t nonfinite = 0;
+  std::int64_t negative = 0;
+  const std::size_t n = 3 * static_cast<std::size_t>(pixels);
+  for (std::size_t i = 0; i < n; ++i) {
+    float& v = out[i];
+    if (!std::isfinite(v)) {
+      ++nonfinite;
+      v = 0.0f;
+    } else if (v < 0.0f) {
+      ++negative;
+      v = 0.0f;
+    } else if (report.srgb_decoded) {
+      v = srgb_to_linear(v);
+    }
+  }
+  // A grey image counts each bad value once per replicated channel; report per source value.
+  if (used == 1) {
+    nonfinite /= 3;
+    negative /= 3;
+  }
+  if (nonfinite > 0 && !options.replace_nonfinite) {
+    throw Error(ErrorCode::kNonFinite,
+                quoted(path) + ": " + std::to_string(nonfinite) +
+                    " NaN or Inf values (ask to replace them by 0 to load anyway)");
+  }
+  report.nonfinite_count = nonfinite;
+  report.negative_count = negative;
+  if (nonfinite > 0) {
+    report.warnings.push_back(quoted(path) + ": " + std::to_string(nonfinite) +
+                              " NaN or Inf values replaced by 0");
+  }
+  if (negative > 0) {
+    report.warnings.push_back(quoted(path) + ": " + std::to_string(negative) +
+                              " negative values clamped to 0");
+  }
+  result.map = std::move(map);
+  return result;
+}
+
+namespace {
+
+// Writes `pixels` through `file` (an AtomicFile: a temporary beside the destination, then
+// moved in place without replacing unless asked).
+void write_image(AtomicFile& file, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+                 const void* pixels) {
+  const std::string& path = file.destination();
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) {
+    throw Error(ErrorCode::kWriteFailed,
+                quoted(path) + ": no writer for this format (" + OIIO::geterror() + ")");
+  }
+  auto fail = [&](const std::string& what) {
+    std::string detail = out->geterror();
+    if (detail.empty()) detail = OIIO::geterror();
+    throw Error(ErrorCode::kWriteFailed, quoted(path) + ": " + what + " (" + detail + ")");
+  };
+  if (!out->open(file.temporary_path(), spec)) fail("cannot create the file");
+  if (!out->write_image(type, pixels)) fail("writing pixels failed");
+  if (!out->close()) fail("finishing the file failed");
+  out.reset();
+  file.commit();
+}
+
+}  // namespace
+
+void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options) {
+  if (map.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": refusing to save an empty map");
+  }
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && ext != ".hdr") {
+    throw Error(ErrorCode::kInvalidArgument,
+                quoted(path) + ": unsupported output format '" + ext + "' (use .exr or .hdr)");
+  }
+  AtomicFile file(path, options.overwrite);
+
+  const bool half = ext == ".exr" && options.pixel_type == PixelType::kHalf;
+  const float* px = map.data();
+  const std::size_t n = 3 * map.texel_count();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(px[i])) {
+      throw Error(ErrorCode::kNonFinite,
+                  quoted(path) + ": the map holds NaN or Inf values; not writing it");
+    }
+    if (half && std::fabs(px[i]) > 65504.0f) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  quoted(path) + ": value " + std::to_string(px[i]) +
+                      " is beyond half-float range (65504); save as float instead");
+    }
+  }
+
+  OIIO::ImageSpec spec(map.width(), map.height(), 3,
+                       half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.channelnames = {"R", "G", "B"};
+  if (ext == ".exr") spec.attribute("compression", "zip");
+  spec.attribute("oiio:ColorSpace", "Linear");
+  spec.attribute("ibl:convention", convention_name(map.convention()));
+
+  write_image(file, spec, OIIO::TypeDesc::FLOAT, px);
+}
+
+void save_png(const std::string& path, int width, int height,
+              const std::vector<std::uint8_t>& rgb, bool overwrite) {
+  if (width < 1 || height < 1 ||
+      rgb.size() != 3 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+    throw Error(ErrorCode::kInvalidArgument,
+                quoted(path) + ": the pixel buffer does not match " + std::to_string(width) + "x" +
+                    std::to_string(height) + " RGB");
+  }
+  if (lower_extension(path) != ".png") {
+    throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
+  }
+  AtomicFile file(path, overwrite);
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  spec.channelnames = {"R", "G", "B"};
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  write_image(file, spec, OIIO::TypeDesc::UINT8, rgb.data());
+}
+
+}  // namespace ibl

@@ -1,0 +1,240 @@
+#include "prefilter/exact.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "ibl/equirect.h"
+#include "ibl/error.h"
+#include "prefilter/texel_kernel.h"
+
+namespace ibl {
+
+namespace {
+
+using detail::cone_half_width;
+using detail::subsamples_for;
+using detail::texel_weight;
+
+void check_lobe_and_map(const EnvMap& src, const Lobe& lobe) {
+  if (src.empty()) throw Error(ErrorCode::kInvalidArgument, "exact convolution of an empty map");
+  if (lobe.kind == Lobe::Kind::kMirror) {
+    throw Error(ErrorCode::kInvalidArgument, "the mirror lobe is the map itself, not a convolution");
+  }
+}
+
+}  // namespace
+
+double support_fraction(const EnvMap& src, double neglect) {
+  double mean[3] = {0, 0, 0};
+  double peak[3] = {0, 0, 0};
+  for (int y = 0; y < src.height(); ++y) {
+    const double omega = src.texel_solid_angle(y);
+    for (int x = 0; x < src.width(); ++x) {
+      const Rgb c = src.at(x, y);
+      for (int k = 0; k < 3; ++k) {
+        mean[k] += c[k] * omega;
+        peak[k] = std::max(peak[k], static_cast<double>(c[k]));
+      }
+    }
+  }
+  double fraction = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (peak[k] > 0.0) fraction = std::min(fraction, mean[k] / kFourPi / peak[k]);
+  }
+  return neglect * fraction;
+}
+
+Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double neglect) {
+  check_lobe_and_map(src, lobe);
+  const Vec3 r = dir.normalized();
+  const int w = src.width(), h = src.height();
+  const int m = subsamples_for(lobe, h);
+  if (m == 0) return src.lookup_nearest(r);
+  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, src.width(), src.height());
+  const double cos_r = r.z;
+  const double sin_r = std::hypot(r.x, r.y);
+  const double s_r = direction_to_image(src.convention(), r).x;
+  const double phi_r = std::atan2(r.y, r.x);
+  const double dphi = kTwoPi / w;
+  double acc[3] = {0, 0, 0};
+  double weight_sum = 0;
+  for (int y = 0; y < h; ++y) {
+    const double theta = kPi * (y + 0.5) / h;
+    const double cos_s = std::cos(theta), sin_s = std::sin(theta);
+    const double half = cone_half_width(cos_s, sin_s, cos_r, sin_r, t_c);
+    if (half < 0.0) continue;
+    const double omega = src.texel_solid_angle(y);
+    // Columns whose centre lies within half + half a texel of the axis' column.
+    const double centre = s_r * w - 0.5;
+    const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / dphi + 0.5)));
+    const int x0 = static_cast<int>(std::floor(centre)) - reach;
+    const int count = std::min(w, 2 * reach + 2);
+    double row[3] = {0, 0, 0};
+    double row_weight = 0;
+    for (int i = 0; i < count; ++i) {
+      int x = (x0 + i) % w;
+      if (x < 0) x += w;
+      const double phi = detail::column_azimuth(src.convention() == Convention::kBlender, (x + 0.5) / w);
+      const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega);
+      if (k <= 0.0) continue;
+      const Rgb c = src.at(x, y);
+      for (int ch = 0; ch < 3; ++ch) row[ch] += k * c[ch];
+      row_weight += k;
+    }
+    for (int ch = 0; ch < 3; ++ch) acc[ch] += row[ch];
+    weight_sum += row_weight;
+  }
+  // Normalise by the discrete weight: see the header.
+  const double norm = weight_sum > 0.0 ? 1.0 / weight_sum : 0.0;
+  return Rgb(static_cast<float>(acc[0] * norm), static_cast<float>(acc[1] * norm),
+             static_cast<float>(acc[2] * norm));
+}
+
+namespace {
+
+// The source and output widths share K = gcd(W_s, W_o) "blocks" of longitude: each block
+// holds q = W_s / K source columns and p = W_o / K output columns, and every block looks the
+// same from the pole axis. So output column p k + r sees source column q k + j at an azimuth
+// offset that depends on (r, j) only, and one set of kernel weights per (output row, source
+// row, r) slides along k.
+//
+// Source rows are stored as q phases (phase i holds columns i, i + q, i + 2q, ...: K values),
+// padded by K wrapped values on each side, per channel, so the sliding sum reads contiguous
+// memory without a modulo.
+class PhaseRows {
+ public:
+  PhaseRows(const EnvMap& src, int q) : q_(q), k_(src.width() / q), stride_(3 * k_) {
+    const int h = src.height();
+    data_.resize(static_cast<std::size_t>(h) * 3 * q_ * stride_);
+    for (int y = 0; y < h; ++y) {
+      for (int ch = 0; ch < 3; ++ch) {
+        for (int i = 0; i < q_; ++i) {
+          float* dst = data_.data() + index(y, ch, i);
+          for (int k = -k_; k < 2 * k_; ++k) {
+            const int kk = ((k % k_) + k_) % k_;
+            dst[k + k_] = src.at(q_ * kk + i, y)[ch];
+          }
+        }
+      }
+    }
+  }
+  // Pointer to element 0 of phase i (valid from index -K to 2K - 1).
+  const float* phase(int y, int ch, int i) const { return data_.data() + index(y, ch, i) + k_; }
+
+ private:
+  std::size_t index(int y, int ch, int i) const {
+    return ((static_cast<std::size_t>(y) * 3 + ch) * q_ + i) * stride_;
+  }
+  int q_, k_, stride_;
+  std::vector<float> data_;
+};
+
+// out[p k + r] += sum_j weights[j - j_lo] * source[q k + j] for k in [0, K), every channel.
+void accumulate_phase(const PhaseRows& rows, int ys, int q, int p, int r, int blocks, int j_lo,
+                      const std::vector<float>& weights, std::vector<float>& scratch,
+                      double* out_row /* 3 x (p K) */) {
+  const int wo = p * blocks;
+  for (int ch = 0; ch < 3; ++ch) {
+    std::fill(scratch.begin(), scratch.end(), 0.0f);
+    float* acc = scratch.data();
+    for (std::size_t i = 0; i < weights.size(); ++i) {
+      const int j = j_lo + static_cast<int>(i);
+      const int ph = ((j % q) + q) % q;
+      const int off = (j - ph) / q;
+      const float* src = rows.phase(ys, ch, ph) + off;
+      const float wgt = weights[i];
+      for (int k = 0; k < blocks; ++k) acc[k] += wgt * src[k];
+    }
+    double* dst = out_row + static_cast<std::size_t>(ch) * wo;
+    for (int k = 0; k < blocks; ++k) dst[p * k + r] += acc[k];
+  }
+}
+
+}  // namespace
+
+EnvMap convolve_exact(const EnvMap& src, const Lobe& lobe, int out_width, int out_height,
+                      const ProgressFn& progress, double neglect) {
+  check_lobe_and_map(src, lobe);
+  if (out_width <= 0 || out_height <= 0) {
+    throw Error(ErrorCode::kBadSize, "output size must be positive");
+  }
+  EnvMap out(out_width, out_height, src.convention());
+  ProgressTracker tracker(progress, out_height);
+  const int ws = src.width(), hs = src.height();
+  const int m = subsamples_for(lobe, hs);
+
+  if (m == 0) {
+    // A delta for this grid: each output texel reads the texel its centre falls in.
+    for (int y = 0; y < out_height; ++y)
+      for (int x = 0; x < out_width; ++x) out.set(x, y, src.lookup_nearest(out.texel_direction(x, y)));
+    tracker.finish();
+    return out;
+  }
+
+  const int blocks = std::gcd(ws, out_width);
+  const int q = ws / blocks;
+  const int p = out_width / blocks;
+  const int wo = out_width;
+  const PhaseRows rows(src, q);
+  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, ws, hs);
+  const double dphi = kTwoPi / ws;
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, out_height, 1), [&](const tbb::blocked_range<int>& range) {
+    std::vector<double> acc(3 * static_cast<std::size_t>(wo));
+    std::vector<float> scratch(blocks);
+    std::vector<float> weights;
+    std::vector<double> weight_sum(p);  // per output phase: each sees the grid differently
+    for (int yo = range.begin(); yo != range.end(); ++yo) {
+      if (tracker.cancelled()) return;
+      std::fill(acc.begin(), acc.end(), 0.0);
+      std::fill(weight_sum.begin(), weight_sum.end(), 0.0);
+      const double theta_o = kPi * (yo + 0.5) / out_height;
+      const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
+      for (int ys = 0; ys < hs; ++ys) {
+        const double theta_s = kPi * (ys + 0.5) / hs;
+        const double cos_s = std::cos(theta_s), sin_s = std::sin(theta_s);
+        const double half = cone_half_width(cos_s, sin_s, cos_o, sin_o, t_c);
+        if (half < 0.0) continue;
+        const double omega = texel_solid_angle(ws, hs, ys);
+        const double reach = half / dphi + 0.5;
+        for (int r = 0; r < p; ++r) {
+          // Source column q k + j sits (j + 0.5 - q (r + 0.5) / p) source texels in azimuth
+          // from output column p k + r; keep |offset| <= half plus half a texel, at most a turn.
+          const double centre = q * (r + 0.5) / p - 0.5;
+          int j_lo = static_cast<int>(std::ceil(centre - reach));
+          int j_hi = static_cast<int>(std::floor(centre + reach));
+          if (j_hi - j_lo + 1 > ws) {
+            j_lo = static_cast<int>(std::ceil(centre - 0.5 * ws));
+            j_hi = j_lo + ws - 1;
+          }
+          weights.resize(static_cast<std::size_t>(j_hi - j_lo + 1));
+          double row_sum = 0;
+          for (int j = j_lo; j <= j_hi; ++j) {
+            const float wgt = static_cast<float>(texel_weight(
+                lobe, theta_s, kPi / hs, (j - centre) * dphi, dphi, cos_o, sin_o, m, omega));
+            weights[static_cast<std::size_t>(j - j_lo)] = wgt;
+            row_sum += wgt;
+          }
+          weight_sum[r] += row_sum;
+          accumulate_phase(rows, ys, q, p, r, blocks, j_lo, weights, scratch, acc.data());
+        }
+      }
+      for (int x = 0; x < wo; ++x) {
+        const double ws_x = weight_sum[x % p];
+        const double norm = ws_x > 0.0 ? 1.0 / ws_x : 0.0;
+        out.set(x, yo, Rgb(static_cast<float>(acc[x] * norm), static_cast<float>(acc[wo + x] * norm),
+                           static_cast<float>(acc[2 * wo + x] * norm)));
+      }
+      tracker.advance();
+    }
+  });
+  tracker.finish();
+  return out;
+}
+
+}  // namespace ibl

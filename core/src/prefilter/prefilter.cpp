@@ -1,0 +1,427 @@
+#include "ibl/prefilter.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "ibl/env_sampler.h"
+#include "ibl/error.h"
+#include "prefilter/exact.h"
+#include "sphere/frame.h"
+#include "prefilter/pyramid.h"
+#include "sphere/rng.h"
+#include "prefilter/sampled.h"
+#include "sphere/sampling.h"
+#include "prefilter/sh.h"
+#include "prefilter/spots.h"
+#include "prefilter/zonal.h"
+
+namespace ibl {
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::kAuto: return "auto";
+    case Method::kExact: return "exact";
+    case Method::kPyramid: return "pyramid";
+    case Method::kSh: return "sh";
+    case Method::kSampled: return "sampled";
+  }
+  return "unknown";
+}
+
+Method parse_method(const std::string& name) {
+  for (Method m : {Method::kAuto, Method::kExact, Method::kPyramid, Method::kSh, Method::kSampled}) {
+    if (name == method_name(m)) return m;
+  }
+  throw Error(ErrorCode::kInvalidArgument,
+              "unknown method '" + name + "' (expected auto, exact, pyramid, sh or sampled)");
+}
+
+std::vector<Lobe> default_chain() {
+  std::vector<Lobe> chain{Lobe::diffuse()};
+  for (double n : {1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0}) chain.push_back(Lobe::phong(n));
+  chain.push_back(Lobe::mirror());
+  return chain;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Predicted largest bilinear read-back error relative to the peak, for an output texel of
+// h radians and a lobe of angular radius sigma, on maps with a sun (the worst case).
+// Calibrated on sunrise.exr (DESIGN.md section 4 lists how concentrated it is), probes
+// around the sun: Phong lobes are smooth across texels, so linear interpolation errs as
+// C (h / sigma)^2 (C = 0.2 to 0.45 measured for n = 20 to 2048, so 0.45 here); lobes of
+// n < 4 have a kink
+// where a spot crosses the horizon of the lobe, and the error falls only as h / sigma
+// (C = 0.075 to 0.085 measured for diffuse).
+double predicted_readback_error(const Lobe& lobe, int width) {
+  if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
+  const double h = kTwoPi / width;
+  const double ratio = h / lobe.angular_radius();
+  if (lobe.exponent < 4.0) return 0.09 * ratio;
+  return 0.45 * ratio * ratio;
+}
+
+// Smallest power-of-two width (at least 16) whose predicted error is within 80% of the
+// tolerance, at most max_width.
+int choose_width(const Lobe& lobe, double tolerance, int max_width) {
+  int w = 16;
+  while (w < max_width && predicted_readback_error(lobe, w) > 0.8 * tolerance) w *= 2;
+  return std::min(w, max_width);
+}
+
+// Level of the spot-free pyramid whose texels are at most a sixth of the lobe's radius and
+// that keeps at least 32 rows: coarser levels add error (measured on sunrise.exr, n = 64:
+// 0.03% of the peak at a sixth, 0.2% at a third; on courtyard.exr the diffuse map erred by
+// 1% from a 16 x 8 level, whose 11-degree texels blur the lobe's horizon).
+int choose_level(const Lobe& lobe, const std::vector<EnvMap>& pyramid) {
+  const double radius = lobe.angular_radius();
+  int level = 0;
+  while (level + 1 < static_cast<int>(pyramid.size())) {
+    const EnvMap& next = pyramid[static_cast<std::size_t>(level + 1)];
+    if (next.height() < 32 || kPi / next.height() > radius / 6.0) break;
+    ++level;
+  }
+  return level;
+}
+
+double peak_luminance(const EnvMap& m) {
+  double peak = 0;
+  for (int y = 0; y < m.height(); ++y)
+    for (int x = 0; x < m.width(); ++x) peak = std::max(peak, luminance(m.at(x, y)));
+  return peak;
+}
+
+// Probe directions: half uniform on the sphere, half around the brightest output texels
+// (where bright spots make the read-back error largest), within two lobe radii.
+std::vector<Vec3> probe_directions(const EnvMap& out, const Lobe& lobe, int count, std::uint32_t seed) {
+  std::vector<Vec3> dirs;
+  Pcg32 rng(seed, 0x5bd1e995u);
+  const int random_count = count - count / 2;
+  for (int i = 0; i < random_count; ++i) {
+    dirs.push_back(sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())));
+  }
+  struct Hot { double lum; int x, y; };
+  std::vector<Hot> hot;
+  for (int y = 0; y < out.height(); ++y)
+    for (int x = 0; x < out.width(); ++x) hot.push_back({luminance(out.at(x, y)), x, y});
+  const std::size_t keep = std::min<std::size_t>(hot.size(), 64);
+  std::partial_sort(hot.begin(), hot.begin() + static_cast<std::ptrdiff_t>(keep), hot.end(),
+                    [](const Hot& a, const Hot& b) { return a.lum > b.lum; });
+  // Up to 8 centres, each at least 4 output texels from the others.
+  std::vector<Vec3> centres;
+  const double min_sep = 4.0 * kTwoPi / out.width();
+  for (std::size_t i = 0; i < keep && centres.size() < 8; ++i) {
+    const Vec3 d = out.texel_direction(hot[i].x, hot[i].y);
+    bool far = true;
+    for (const Vec3& c : centres) far = far && std::acos(std::clamp(c.dot(d), -1.0, 1.0)) > min_sep;
+    if (far) centres.push_back(d);
+  }
+  const double reach = std::max(2.0 * lobe.angular_radius(), 2.0 * kTwoPi / out.width());
+  const double omc = 1.0 - std::cos(std::min(kPi, reach));
+  for (int i = 0; !centres.empty() && i < count / 2; ++i) {
+    const Vec3& c = centres[static_cast<std::size_t>(i) % centres.size()];
+    dirs.push_back(sample_uniform_cone(c, omc, Vec2(rng.next_double(), rng.next_double())));
+  }
+  return dirs;
+}
+
+// The SH band limit for a lobe: the factors beyond it are below a quarter of the tolerance,
+// so the truncated bands can move a value by at most that fraction of the residual's
+// amplitude, itself below the peak.
+int sh_bands_for(const Lobe& lobe, double tolerance) {
+  return phong_band_limit(lobe.exponent, std::clamp(0.25 * tolerance, 1e-6, 0.5));
+}
+
+// Bands beyond the source's row count hold nothing the texels can resolve (and the basis
+// guard stops at kShMaxBand): the sh method caps there, and auto does not pick sh for
+// lobes that would need more.
+int sh_band_cap(const EnvMap& source) { return std::min(source.height(), kShMaxBand); }
+
+// Rough operation counts, to compare methods before running them (auto).
+double pyramid_cost(const Lobe& lobe, const EnvMap& level, double fraction, int width) {
+  const double omc = lobe.support_one_minus_cos(fraction);
+  const double texel = (kTwoPi / level.width()) * (kPi / level.height());
+  const double support = std::min(static_cast<double>(level.texel_count()) / 2.0, kTwoPi * omc / texel);
+  return 0.5 * width * width * std::max(1.0, support);
+}
+double sh_cost(int bands, int width) {
+  const double h = 0.5 * width;
+  return h * (static_cast<double>(bands) * bands + static_cast<double>(width) * bands) * 3.0;
+}
+
+struct Shared {
+  Shared(const EnvMap& src, const PrefilterSettings& st) : source(src), settings(st) {}
+  const EnvMap& source;
+  const PrefilterSettings& settings;
+  double fraction = 0;                       // support fraction of the source
+  std::unique_ptr<SpotSplit> split;          // for pyramid and sh
+  std::vector<EnvMap> residual_pyramid;
+  std::vector<EnvMap> source_pyramid;        // for sampled
+  std::unique_ptr<EnvSampler> sampler;
+  ShCoeffs coeffs;                           // of the spot-free map, for sh
+  double projection_seconds = 0;
+  int chain_bands = 0;                       // the largest band any lobe of the call needs
+  int chain_lobes = 1;
+};
+
+void ensure_split(Shared& s) {
+  if (s.split) return;
+  s.split = std::make_unique<SpotSplit>(split_spots(s.source, s.settings.max_spots, s.settings.spot_ratio));
+  s.residual_pyramid = build_pyramid(s.split->residual, 4);
+}
+
+void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
+  ensure_split(s);
+  if (s.coeffs.max_band >= bands) return;
+  const auto t0 = Clock::now();
+  s.coeffs = sh_project(s.split->residual, bands, progress);
+  s.projection_seconds = since(t0);
+}
+
+PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int width,
+                       const ProgressFn& progress) {
+  const PrefilterSettings& st = shared.settings;
+  const EnvMap& src = shared.source;
+  PrefilteredMap result;
+  result.lobe = lobe;
+  AccuracyReport& rep = result.report;
+  rep.method = method;
+  rep.width = width;
+  rep.height = std::max(1, width / 2);
+  const auto t0 = Clock::now();
+  double sampled_std_error = 0;
+
+  if (lobe.kind == Lobe::Kind::kMirror) {
+    // The mirror is the map itself: no convolution, no error of its own.
+    result.map = src;
+    rep.method = Method::kExact;
+    rep.width = src.width();
+    rep.height = src.height();
+    rep.source_width = src.width();
+    rep.detail = "the source map itself";
+    rep.seconds = since(t0);
+    return result;
+  }
+
+  switch (method) {
+    case Method::kExact:
+      result.map = convolve_exact(src, lobe, rep.width, rep.height, progress, st.neglect);
+      rep.source_width = src.width();
+      rep.detail = "texel sum over the full-resolution map";
+      break;
+    case Method::kPyramid: {
+      ensure_split(shared);
+      const int level = st.source_level >= 0
+                            ? std::min(st.source_level, static_cast<int>(shared.residual_pyramid.size()) - 1)
+                            : choose_level(lobe, shared.residual_pyramid);
+      const EnvMap& level_map = shared.residual_pyramid[static_cast<std::size_t>(level)];
+      result.map = convolve_exact(level_map, lobe, rep.width, rep.height, progress, st.neglect);
+      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction);
+      rep.source_width = level_map.width();
+      rep.spots = static_cast<int>(shared.split->spots.size());
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "texel sum over level %d (%dx%d) of the spot-free map + %d spots at full resolution",
+                    level, level_map.width(), level_map.height(), rep.spots);
+      rep.detail = buf;
+      break;
+    }
+    case Method::kSampled: {
+      if (!shared.sampler) {
+        shared.source_pyramid = build_pyramid(src, 1);
+        shared.sampler = std::make_unique<EnvSampler>(src);
+      }
+      SampledSettings ss;
+      ss.samples = st.samples;
+      ss.filtered_importance = st.filtered_importance;
+      ss.seed = st.seed;
+      result.map = convolve_sampled(shared.source_pyramid, *shared.sampler, lobe, rep.width,
+                                    rep.height, ss, progress, &sampled_std_error);
+      rep.samples = st.samples;
+      rep.source_width = src.width();
+      rep.detail = std::to_string(st.samples) + " samples per texel, MIS of lobe and map sampling" +
+                   (st.filtered_importance
+                        ? ", filtered importance sampling (its blur bias is not in the expected error)"
+                        : "");
+      break;
+    }
+    case Method::kSh: {
+      const int needed = st.sh_bands > 0 ? st.sh_bands : sh_bands_for(lobe, st.tolerance);
+      const int bands = std::min(needed, sh_band_cap(src));
+      // The projection is shared by the chain: charge it to the first map that needs it.
+      const bool fresh = shared.coeffs.max_band < bands;
+      ensure_projection(shared, std::max(bands, shared.chain_bands), {});
+      ShFilter filter;
+      filter.band_factors = phong_factors(lobe.exponent, shared.coeffs.max_band);
+      for (std::size_t l = static_cast<std::size_t>(bands) + 1; l < filter.band_factors.size(); ++l) {
+        filter.band_factors[l] = 0.0;
+      }
+      if (st.sh_window < 0 || st.sh_window > 2) {
+        throw Error(ErrorCode::kInvalidArgument, "prefilter: sh_window must be 0, 1 or 2");
+      }
+      filter.window = static_cast<ShWindow>(st.sh_window);
+      filter.window_width = bands + 1.0;
+      result.map = sh_render(shared.coeffs, rep.width, rep.height, filter, src.convention(), progress);
+      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction);
+      rep.sh_bands = bands;
+      rep.spots = static_cast<int>(shared.split->spots.size());
+      rep.source_width = src.width();
+      rep.detail = "SH to band " + std::to_string(bands) + " of the spot-free map + " +
+                   std::to_string(rep.spots) + " spots at full resolution" +
+                   (fresh ? "" : " (projection shared with an earlier lobe)") +
+                   (bands < needed ? " (capped from band " + std::to_string(needed) + " at the source's rows)" : "");
+      break;
+    }
+    case Method::kAuto:
+      throw Error(ErrorCode::kInternal, "auto must be resolved before running");
+  }
+  rep.seconds = since(t0);
+  rep.peak = peak_luminance(result.map);
+  rep.expected_error = predicted_readback_error(lobe, rep.width);
+  // Monte Carlo adds its noise: the largest of thousands of texel errors reaches about three
+  // to four standard errors; the percentile estimate of sampled.h already leans high.
+  if (method == Method::kSampled && rep.peak > 0) rep.expected_error += 3.0 * sampled_std_error / rep.peak;
+  return result;
+}
+
+void verify(const Shared& shared, PrefilteredMap& pm) {
+  const PrefilterSettings& st = shared.settings;
+  AccuracyReport& rep = pm.report;
+  if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
+  const auto t0 = Clock::now();
+  const std::vector<Vec3> dirs = probe_directions(pm.map, pm.lobe, st.probes, st.seed);
+  std::vector<double> err(dirs.size());
+  std::vector<double> ref_lum(dirs.size());
+  tbb::parallel_for(std::size_t{0}, dirs.size(), [&](std::size_t i) {
+    const Rgb ref = convolve_exact_at(shared.source, pm.lobe, dirs[i], st.neglect);
+    ref_lum[i] = luminance(ref);
+    err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
+  });
+  // The peak of the exact filtered map: the larger of the output's and the probes' peaks.
+  double peak = rep.peak;
+  for (double l : ref_lum) peak = std::max(peak, l);
+  double sum = 0, worst = 0;
+  for (double e : err) {
+    sum += e;
+    worst = std::max(worst, e);
+  }
+  rep.peak = peak;
+  rep.probes = static_cast<int>(dirs.size());
+  rep.measured_mean = peak > 0 ? sum / static_cast<double>(dirs.size()) / peak : 0.0;
+  rep.measured_max = peak > 0 ? worst / peak : 0.0;
+  rep.verified = true;
+  rep.verify_seconds = since(t0);
+}
+
+// Auto: both spot-splitting methods keep the bright spots exact, and their own errors
+// (a coarser level for pyramid, truncated bands for sh) are set well below the tolerance;
+// the read-back error of the output size dominates and is the same for both. So the
+// cheaper one by operation count wins.
+Method choose_method(Shared& shared, const Lobe& lobe, int width, std::string* reason) {
+  if (lobe.kind == Lobe::Kind::kMirror) {
+    *reason = "the mirror is the map itself";
+    return Method::kExact;
+  }
+  ensure_split(shared);
+  const EnvMap& level = shared.residual_pyramid[static_cast<std::size_t>(choose_level(lobe, shared.residual_pyramid))];
+  const int bands = sh_bands_for(lobe, shared.settings.tolerance);
+  const double cp = pyramid_cost(lobe, level, shared.fraction, width);
+  if (bands > sh_band_cap(shared.source)) {
+    *reason = "width " + std::to_string(width) + " from the tolerance; pyramid, as sh would need band " +
+              std::to_string(bands) + ", beyond what the source's rows resolve";
+    return Method::kPyramid;
+  }
+  // Projection is paid once per chain; count it only if not yet done.
+  // The projection is paid once per call, at the chain's largest band: each lobe carries
+  // its share (nothing once it is done).
+  const int pb = std::max(bands, shared.chain_bands);
+  const double projection = shared.coeffs.max_band >= bands
+                                ? 0.0
+                                : static_cast<double>(shared.source.height()) *
+                                      (static_cast<double>(shared.source.width()) * pb + 4.0 * pb * pb) * 3.0 /
+                                      shared.chain_lobes;
+  const double cs = sh_cost(bands, width) + projection;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "width %d from the tolerance; pyramid (level %dx%d) ~%.3g ops vs sh (band %d) ~%.3g ops",
+                width, level.width(), level.height(), cp, bands, cs);
+  *reason = buf;
+  return cp <= cs ? Method::kPyramid : Method::kSh;
+}
+
+}  // namespace
+
+std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lobe>& lobes,
+                                      const PrefilterSettings& settings, const ProgressFn& progress) {
+  if (source.empty()) throw Error(ErrorCode::kInvalidArgument, "prefilter: empty source map");
+  if (!(settings.tolerance > 0.0) || settings.tolerance > 1.0) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter: tolerance must be in (0, 1]");
+  }
+  if (settings.width < 0 || settings.width > 65536 || settings.max_width < 16 || settings.max_width > 65536) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter: width must be 0 (auto) or in 1..65536");
+  }
+  if (settings.samples < 2 && settings.method == Method::kSampled) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter: sampled needs at least 2 samples");
+  }
+  Shared shared(source, settings);
+  shared.fraction = support_fraction(source, settings.neglect);
+  shared.chain_lobes = 0;
+  for (const Lobe& l : lobes) {
+    if (l.kind == Lobe::Kind::kMirror) continue;
+    ++shared.chain_lobes;
+    const int need = settings.sh_bands > 0 ? settings.sh_bands : sh_bands_for(l, settings.tolerance);
+    if (settings.method == Method::kAuto && need > sh_band_cap(source)) continue;  // auto: pyramid
+    shared.chain_bands = std::max(shared.chain_bands, std::min(need, sh_band_cap(source)));
+  }
+  shared.chain_lobes = std::max(1, shared.chain_lobes);
+  // Auto never makes a map more than twice as wide as its source: finer texels cannot add
+  // detail the source does not hold (the read-back error is then measured and reported).
+  const int auto_max_width = std::min(settings.max_width, std::max(64, 2 * source.width()));
+
+  std::vector<PrefilteredMap> out;
+  const double total = static_cast<double>(lobes.size());
+  for (std::size_t i = 0; i < lobes.size(); ++i) {
+    const Lobe& lobe = lobes[i];
+    // Progress of this lobe mapped into its share of the whole call.
+    const ProgressFn sub = [&](double f) {
+      return !progress || progress((static_cast<double>(i) + f * (settings.verify ? 0.7 : 1.0)) / total);
+    };
+    const int width = settings.width > 0 ? settings.width
+                                         : choose_width(lobe, settings.tolerance, auto_max_width);
+    Method method = settings.method;
+    std::string reason;
+    if (method == Method::kAuto) {
+      method = choose_method(shared, lobe, width, &reason);
+    }
+    PrefilteredMap pm = run_one(shared, lobe, method, width, sub);
+    pm.report.reason = reason;
+    if (settings.verify) {
+      verify(shared, pm);
+      // Auto refines what the check shows is not enough: double the width while it helps.
+      while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
+             pm.report.width * 2 <= auto_max_width && lobe.kind != Lobe::Kind::kMirror) {
+        const double before = pm.report.measured_max;
+        PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
+        finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);
+        verify(shared, finer);
+        const bool better = finer.report.measured_max < before;
+        pm = std::move(finer);
+        if (!better) break;
+      }
+    }
+    if (progress && !progress((static_cast<double>(i) + 1.0) / total)) {
+      throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+    }
+    out.push_back(std::move(pm));
+  }
+  return out;
+}
+
+}  // namespace ibl

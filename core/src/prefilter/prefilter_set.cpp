@@ -1,0 +1,289 @@
+#include "ibl/prefilter_set.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ibl/atomic_file.h"
+#include "ibl/error.h"
+
+namespace fs = std::filesystem;
+
+namespace ibl {
+
+namespace {
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+const char* kind_name(Lobe::Kind k) {
+  switch (k) {
+    case Lobe::Kind::kDiffuse: return "diffuse";
+    case Lobe::Kind::kMirror: return "mirror";
+    case Lobe::Kind::kPhong: break;
+  }
+  return "phong";
+}
+
+bool same_lobe(const Lobe& a, const Lobe& b) {
+  if (a.kind != b.kind) return false;
+  // Diffuse and mirror have fixed exponents; only a Phong lobe is defined by its own.
+  return a.kind != Lobe::Kind::kPhong || a.exponent == b.exponent;
+}
+
+nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file) {
+  const AccuracyReport& r = pm.report;
+  nlohmann::json j;
+  j["file"] = file;
+  j["lobe"] = pm.lobe.name();
+  j["kind"] = kind_name(pm.lobe.kind);
+  if (pm.lobe.kind == Lobe::Kind::kPhong) j["exponent"] = pm.lobe.exponent;
+  j["width"] = r.width;
+  j["height"] = r.height;
+  j["method"] = method_name(r.method);
+  j["detail"] = r.detail;
+  if (!r.reason.empty()) j["reason"] = r.reason;
+  j["source_width"] = r.source_width;
+  if (r.spots) j["spots"] = r.spots;
+  if (r.samples) j["samples"] = r.samples;
+  if (r.sh_bands) j["sh_bands"] = r.sh_bands;
+  j["peak_luminance"] = r.peak;
+  j["expected_max_error"] = r.expected_error;
+  if (r.verified) {
+    j["measured"] = {{"probes", r.probes},
+                     {"mean_error", r.measured_mean},
+                     {"max_error", r.measured_max},
+                     {"seconds", r.verify_seconds}};
+  }
+  j["seconds"] = r.seconds;
+  return j;
+}
+
+[[noreturn]] void corrupt(const std::string& path, const std::string& what) {
+  throw Error(ErrorCode::kTruncated, quoted(path) + ": not a valid prefilter manifest (" + what + ")");
+}
+
+// The field `key` of object `j`, of the JSON type the writer gives it.
+const nlohmann::json& field(const nlohmann::json& j, const char* key, const std::string& path) {
+  if (!j.is_object()) corrupt(path, "expected an object holding '" + std::string(key) + "'");
+  const auto it = j.find(key);
+  if (it == j.end()) corrupt(path, "no '" + std::string(key) + "'");
+  return *it;
+}
+
+std::string string_field(const nlohmann::json& j, const char* key, const std::string& path) {
+  const nlohmann::json& v = field(j, key, path);
+  if (!v.is_string()) corrupt(path, "'" + std::string(key) + "' is not a string");
+  return v.get<std::string>();
+}
+
+double number_field(const nlohmann::json& j, const char* key, const std::string& path) {
+  const nlohmann::json& v = field(j, key, path);
+  if (!v.is_number()) corrupt(path, "'" + std::string(key) + "' is not a number");
+  return v.get<double>();
+}
+
+int int_field(const nlohmann::json& j, const char* key, const std::string& path) {
+  const nlohmann::json& v = field(j, key, path);
+  if (!v.is_number_integer()) corrupt(path, "'" + std::string(key) + "' is not an integer");
+  return v.get<int>();
+}
+
+Lobe lobe_of(const nlohmann::json& m, const std::string& path) {
+  const std::string kind = string_field(m, "kind", path);
+  if (kind == "diffuse") return Lobe::diffuse();
+  if (kind == "mirror") return Lobe::mirror();
+  if (kind != "phong") corrupt(path, "unknown lobe kind '" + kind + "'");
+  const double n = number_field(m, "exponent", path);
+  if (!(n >= 0)) corrupt(path, "a Phong exponent below 0");
+  return Lobe::phong(n);
+}
+
+}  // namespace
+
+std::string prefilter_map_path(const std::string& dir, const Lobe& lobe) {
+  return (fs::path(dir) / (lobe.name() + ".exr")).string();
+}
+
+std::string prefilter_manifest_path(const std::string& dir) {
+  return (fs::path(dir) / "manifest.json").string();
+}
+
+void check_prefilter_outputs(const std::string& dir, const std::vector<Lobe>& lobes,
+                             bool overwrite) {
+  if (dir.empty()) throw Error(ErrorCode::kInvalidArgument, "no output folder given");
+  if (lobes.empty()) throw Error(ErrorCode::kInvalidArgument, "no lobes to prefilter");
+  for (std::size_t i = 0; i < lobes.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k) {
+      if (lobes[k].name() == lobes[i].name()) {
+        throw Error(ErrorCode::kInvalidArgument,
+                    "lobe '" + lobes[i].name() + "' is listed twice (its map would be written twice)");
+      }
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(ErrorCode::kWriteFailed, "cannot create " + quoted(dir) + ": " + ec.message());
+  if (!fs::is_directory(dir, ec)) {
+    throw Error(ErrorCode::kWriteFailed, quoted(dir) + " is not a folder");
+  }
+  if (overwrite) return;
+  std::vector<std::string> files;
+  for (const Lobe& l : lobes) files.push_back(prefilter_map_path(dir, l));
+  files.push_back(prefilter_manifest_path(dir));
+  for (const std::string& f : files) {
+    if (fs::exists(f, ec)) {
+      throw Error(ErrorCode::kFileExists, quoted(f) + " already exists; not replacing it");
+    }
+  }
+}
+
+std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
+                                    const std::vector<std::string>& files,
+                                    const PrefilterSource& source, Convention convention,
+                                    const PrefilterSetOptions& options) {
+  if (files.size() != maps.size()) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter_manifest_text: one file name per map");
+  }
+  nlohmann::json manifest;
+  manifest["source"] = {{"path", source.path}, {"hash_fnv1a64", source.hash},
+                        {"width", source.width}, {"height", source.height}};
+  manifest["convention"] = convention_name(convention);
+  manifest["units"] = "radiance; diffuse stores E/pi (a white Lambertian surface's radiance)";
+  manifest["lobes"] = {{"diffuse", "max(0, n.w) / pi around the normal n"},
+                       {"phong", "(n+1)/(2 pi) max(0, r.w)^n around the reflection vector r"},
+                       {"mirror", "the source map itself"}};
+  manifest["tolerance"] = options.tolerance;
+  manifest["method_requested"] = options.method_requested;
+  manifest["maps"] = nlohmann::json::array();
+  double total_seconds = 0;
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    manifest["maps"].push_back(map_json(maps[i], fs::path(files[i]).filename().string()));
+    total_seconds += maps[i].report.seconds;
+  }
+  manifest["seconds"] = total_seconds;
+  return manifest.dump(2) + "\n";
+}
+
+std::vector<std::string> write_prefilter_set(const std::string& dir,
+                                             const std::vector<PrefilteredMap>& maps,
+                                             const PrefilterSource& source,
+                                             Convention convention,
+                                             const PrefilterSetOptions& options) {
+  std::vector<Lobe> lobes;
+  for (const PrefilteredMap& m : maps) {
+    if (m.map.empty()) {
+      throw Error(ErrorCode::kInvalidArgument, "the map of lobe '" + m.lobe.name() + "' is empty");
+    }
+    lobes.push_back(m.lobe);
+  }
+  check_prefilter_outputs(dir, lobes, options.overwrite);
+
+  std::vector<std::string> files;
+  for (const Lobe& l : lobes) files.push_back(prefilter_map_path(dir, l));
+  // Made before any file is touched, so a failure here changes nothing on disk.
+  const std::string text = prefilter_manifest_text(maps, files, source, convention, options);
+  const std::string manifest_path = prefilter_manifest_path(dir);
+  if (options.overwrite) {
+    // Rule 3: from here until the new manifest is in place, the folder has no manifest.
+    std::error_code ec;
+    fs::remove(manifest_path, ec);
+    if (ec) {
+      throw Error(ErrorCode::kWriteFailed,
+                  "cannot remove the old " + quoted(manifest_path) + ": " + ec.message());
+    }
+  }
+  SaveOptions save;
+  save.overwrite = options.overwrite;
+  save.pixel_type = options.pixel_type;
+  for (std::size_t i = 0; i < maps.size(); ++i) save_envmap(files[i], maps[i].map, save);
+  write_file_atomically(manifest_path, text, options.overwrite);
+  return files;
+}
+
+PrefilterManifest read_prefilter_manifest(const std::string& dir) {
+  const std::string path = prefilter_manifest_path(dir);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(ErrorCode::kFileNotFound, quoted(path) + ": no such file");
+  if (!fs::is_regular_file(path, ec)) {
+    throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": not a regular file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": cannot open it");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": read error");
+
+  // Parse without exceptions: a parse error is the file's fault, not an internal one.
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) corrupt(path, "not JSON");
+  PrefilterManifest m;
+  const nlohmann::json& src = field(j, "source", path);
+  m.source.path = string_field(src, "path", path);
+  m.source.hash = string_field(src, "hash_fnv1a64", path);
+  m.source.width = int_field(src, "width", path);
+  m.source.height = int_field(src, "height", path);
+  m.convention = string_field(j, "convention", path);
+  m.tolerance = number_field(j, "tolerance", path);
+  m.method_requested = string_field(j, "method_requested", path);
+  m.seconds = number_field(j, "seconds", path);
+  const nlohmann::json& maps = field(j, "maps", path);
+  if (!maps.is_array()) corrupt(path, "'maps' is not a list");
+  for (const nlohmann::json& e : maps) {
+    ManifestMap mm;
+    mm.file = string_field(e, "file", path);
+    // A manifest names files inside its own folder; anything else is not ours to hand out.
+    if (mm.file.empty() || fs::path(mm.file).filename().string() != mm.file || mm.file == "." ||
+        mm.file == "..") {
+      corrupt(path, "map file '" + mm.file + "' is not a plain file name");
+    }
+    mm.path = (fs::path(dir) / mm.file).string();
+    mm.lobe = lobe_of(e, path);
+    mm.width = int_field(e, "width", path);
+    mm.height = int_field(e, "height", path);
+    mm.method = string_field(e, "method", path);
+    mm.detail = string_field(e, "detail", path);
+    mm.peak_luminance = number_field(e, "peak_luminance", path);
+    mm.expected_max_error = number_field(e, "expected_max_error", path);
+    mm.seconds = number_field(e, "seconds", path);
+    const auto measured = e.find("measured");
+    if (measured != e.end()) {
+      mm.verified = true;
+      mm.probes = int_field(*measured, "probes", path);
+      mm.measured_mean = number_field(*measured, "mean_error", path);
+      mm.measured_max = number_field(*measured, "max_error", path);
+    }
+    m.maps.push_back(std::move(mm));
+  }
+  return m;
+}
+
+std::vector<bool> reusable_maps(const std::string& dir, const std::string& source_hash,
+                                const std::vector<Lobe>& lobes) {
+  std::vector<bool> out(lobes.size(), false);
+  PrefilterManifest m;
+  try {
+    m = read_prefilter_manifest(dir);
+  } catch (const Error&) {
+    return out;  // no usable manifest: nothing to reuse (see the header)
+  }
+  if (source_hash.empty() || m.source.hash != source_hash) return out;
+  for (std::size_t i = 0; i < lobes.size(); ++i) {
+    for (const ManifestMap& mm : m.maps) {
+      std::error_code ec;
+      if (same_lobe(mm.lobe, lobes[i]) && fs::is_regular_file(mm.path, ec)) {
+        out[i] = true;
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace ibl

@@ -1,0 +1,411 @@
+#include "ibl/tracer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "io/display.h"
+#include "ibl/error.h"
+#include "sphere/sampling.h"
+#include "sphere/sequence.h"
+#include "ibl/shadow_catcher.h"
+#include "ibl/sun.h"
+
+namespace ibl {
+
+const EnvMap* Lighting::phong_map(double n) const {
+  for (const auto& [exponent, map] : phong) {
+    if (exponent == n) return &map;
+  }
+  return nullptr;
+}
+
+Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOptions& options,
+                          const ProgressFn& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  if (input.empty()) throw Error(ErrorCode::kInvalidArgument, "prepare_lighting: empty map");
+  Lighting out;
+  const std::vector<double> exponents = scene_exponents(scene);
+  const bool diffuse = scene_needs_diffuse(scene);
+  // Progress: the sun analysis is quick next to the prefilter; give it a tenth.
+  auto part = [&](double lo, double hi) -> ProgressFn {
+    if (!progress) return {};
+    return [&progress, lo, hi](double f) { return progress(lo + (hi - lo) * f); };
+  };
+  if (scene.environment.split_sun) {
+    SunAnalysis a = analyze_sun(input, SunSettings{}, part(0.0, 0.1));
+    out.sun_reason = a.reason;
+    if (a.has_sun) {
+      out.has_sun = true;
+      out.sun = a.sun;
+      out.residual = std::move(a.residual);
+    }
+  }
+  if (!out.has_sun) out.residual = input;
+  out.background = std::move(input);
+
+  std::vector<Lobe> lobes;
+  if (diffuse) lobes.push_back(Lobe::diffuse());
+  for (double n : exponents) lobes.push_back(Lobe::phong(n));
+  if (!lobes.empty()) {
+    PrefilterSettings ps;
+    ps.method = options.method;
+    ps.tolerance = options.tolerance;
+    ps.verify = options.verify;
+    // Spots 64x the mean, not 16x: with the sun split off, the mean falls and a 16x threshold
+    // marks ~2000 sky texels of sunrise.exr as spots (2 s for its four maps); at 64x the eight
+    // blender-data residuals need 0-908 spots, 0.04-1.9 s, with every measured error <= 0.19%
+    // of the peak (tolerance 0.5%).
+    ps.spot_ratio = options.spot_ratio;
+    std::vector<PrefilteredMap> maps = prefilter(out.residual, lobes, ps, part(0.1, 1.0));
+    for (PrefilteredMap& pm : maps) {
+      out.reports.push_back(pm.report);
+      out.report_names.push_back(pm.lobe.name());
+      if (pm.lobe.kind == Lobe::Kind::kDiffuse) {
+        out.diffuse = std::move(pm.map);
+      } else {
+        out.phong.emplace_back(pm.lobe.exponent, std::move(pm.map));
+      }
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+namespace {
+
+Vec3 reflect(const Vec3& incoming, const Vec3& n) { return incoming - n * (2.0 * incoming.dot(n)); }
+
+Rgb scale(const Rgb& c, double k) { return c * static_cast<float>(k); }
+Rgb mul(const Rgb& a, const Rgb& b) { return Rgb(a.x * b.x, a.y * b.y, a.z * b.z); }
+
+// Everything one render needs, shared read-only by the worker threads.
+class Shader {
+ public:
+  Shader(const Scene& scene, const Lighting& lighting)
+      : scene_(scene), lighting_(lighting), settings_(scene.render) {
+    cos_rot_ = std::cos(scene.environment.rotation);
+    sin_rot_ = std::sin(scene.environment.rotation);
+    intensity_ = static_cast<float>(scene.environment.intensity);
+    if (lighting.has_sun) {
+      sun_ = lighting.sun;
+      sun_.direction = from_map(lighting.sun.direction).normalized();
+      sun_energy_ = scale(lighting.sun.irradiance, scene.environment.intensity);
+    }
+    for (const Material& m : scene.materials) {
+      const EnvMap* map = nullptr;
+      if (m.mix > 0 && !m.is_mirror()) map = lighting.phong_map(m.exponent);
+      phong_.push_back(map);
+    }
+    for (const SceneObject& o : scene.objects) {
+      const Material& m = scene.materials[o.material];
+      if (m.mix < 1 && lighting.diffuse.empty()) {
+        throw Error(ErrorCode::kInvalidArgument,
+                    "render: object '" + o.name + "' needs the diffuse map, which is missing");
+      }
+      if (m.mix > 0 && !m.is_mirror() && !phong_[o.material]) {
+        throw Error(ErrorCode::kInvalidArgument,
+                    "render: object '" + o.name + "' needs the Phong map of exponent " +
+                        std::to_string(m.exponent) + ", which is missing");
+      }
+    }
+  }
+
+  // The map frame is the world rotated by -rotation about +Z.
+  Vec3 to_map(const Vec3& w) const {
+    return Vec3(cos_rot_ * w.x + sin_rot_ * w.y, -sin_rot_ * w.x + cos_rot_ * w.y, w.z);
+  }
+  Vec3 from_map(const Vec3& m) const {
+    return Vec3(cos_rot_ * m.x - sin_rot_ * m.y, sin_rot_ * m.x + cos_rot_ * m.y, m.z);
+  }
+  Rgb background(const Vec3& w) const { return lighting_.background.lookup(to_map(w)) * intensity_; }
+  Rgb residual(const Vec3& w) const { return lighting_.residual.lookup(to_map(w)) * intensity_; }
+  Rgb diffuse(const Vec3& n) const { return lighting_.diffuse.lookup(to_map(n)) * intensity_; }
+
+  // The radiance toward -incoming of the surface hit at p. depth 0 is a camera ray's hit;
+  // at depth 1 (a secondary hit) there is no further bounce and one sun ray.
+  Rgb shade(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material, int depth,
+            std::uint32_t seed) const {
+    const Material& m = scene_.materials[material];
+    const Vec3& n = hit.normal;
+    const Vec3 r = reflect(incoming, n).normalized();
+    const Vec3 origin = p + n * hit.offset;
+    const bool bounce = depth == 0 && settings_.secondary_rays;
+    const int k = settings_.secondary_samples;
+    Rgb d(0, 0, 0), s(0, 0, 0);
+
+    if (m.mix < 1) {
+      Rgb dm;
+      if (bounce) {
+        dm = diffuse(n);
+        Rgb correction(0, 0, 0);
+        for (int i = 0; i < k; ++i) {
+          const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
+          if (auto l = secondary(origin, w, seed + static_cast<std::uint32_t>(i))) {
+            correction += residual(w) - *l;
+          }
+        }
+        dm -= scale(correction, 1.0 / k);
+      } else if (depth == 0 && settings_.bent_normals) {
+        Vec3 sum(0, 0, 0);
+        int open = 0;
+        for (int i = 0; i < k; ++i) {
+          const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
+          if (!scene_.occluded(Ray{origin, w}, 0, kInf)) {
+            sum += w;
+            ++open;
+          }
+        }
+        dm = open > 0 && sum.length() > 0 ? scale(diffuse(sum.normalized()), double(open) / k) : Rgb(0, 0, 0);
+      } else {
+        dm = diffuse(n);
+      }
+      d = mul(m.albedo, dm);
+    }
+
+    if (m.mix > 0) {
+      Rgb sm;
+      if (m.is_mirror()) {
+        std::optional<Rgb> l;
+        if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
+        sm = l ? *l : background(r);
+      } else {
+        sm = phong_[material]->lookup(to_map(r)) * intensity_;
+        if (bounce) {
+          Rgb correction(0, 0, 0);
+          for (int i = 0; i < k; ++i) {
+            const Vec3 w = sample_phong_lobe(r, m.exponent, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0xc2b2ae35u));
+            if (n.dot(w) <= 0) {
+              correction += residual(w);  // below the surface: the surface itself blocks it
+            } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+              correction += residual(w) - *l;
+            }
+          }
+          sm -= scale(correction, 1.0 / k);
+        }
+      }
+      s = mul(m.specular, sm);
+    }
+
+    if (lighting_.has_sun) {
+      // Sun: E_sun <f V> over cone samples (pdf 1 / (2pi extent) cancels against L_sun).
+      const int ns = depth == 0 ? settings_.sun_samples : 1;
+      double dsum = 0, ssum = 0;
+      const bool glossy = m.mix > 0 && !m.is_mirror();
+      const double norm = (m.exponent + 1.0) / kTwoPi;
+      for (int i = 0; i < ns; ++i) {
+        const Vec3 w = sample_uniform_cone(sun_.direction, sun_.extent,
+                                           sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x27d4eb2fu));
+        const double cn = n.dot(w);
+        if (cn <= 0) continue;  // below the surface: the surface itself blocks it
+        const double cr = glossy ? r.dot(w) : 0.0;
+        const double lobe = (glossy && cr > 0) ? norm * std::pow(cr, m.exponent) : 0.0;
+        if (m.mix == 1 && lobe == 0) continue;
+        if (scene_.occluded(Ray{origin, w}, 0, kInf)) continue;
+        dsum += cn;
+        ssum += lobe;
+      }
+      if (m.mix < 1) d += mul(m.albedo, scale(sun_energy_, dsum / (ns * kPi)));
+      if (glossy) s += mul(m.specular, scale(sun_energy_, ssum / ns));
+    }
+
+    if (std::isfinite(settings_.specular_clamp)) {
+      const double y = luminance(s);
+      if (y > settings_.specular_clamp) s = scale(s, settings_.specular_clamp / y);
+    }
+    return scale(d, 1.0 - m.mix) + scale(s, m.mix);
+  }
+
+  // The radiance a secondary ray from `origin` along w brings back if it hits an object
+  // (shaded without further bounces), or nothing if it escapes.
+  std::optional<Rgb> secondary(const Vec3& origin, const Vec3& w, std::uint32_t seed) const {
+    SurfaceHit h;
+    int obj = -1;
+    if (!scene_.intersect(Ray{origin, w}, 0, kInf, &h, &obj)) return std::nullopt;
+    return shade(origin + w * h.t, h, w, scene_.objects[obj].material, 1, seed);
+  }
+
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+ private:
+  const Scene& scene_;
+  const Lighting& lighting_;
+  const RenderSettings& settings_;
+  double cos_rot_ = 1, sin_rot_ = 0;
+  float intensity_ = 1;
+  DiskLight sun_;
+  Rgb sun_energy_{0, 0, 0};
+  std::vector<const EnvMap*> phong_;
+};
+
+// The floor's ratio, in the world frame: the catcher works in the map frame (its residual
+// sampler and sun are there), so points and rays are rotated on the way in and out.
+class Floor {
+ public:
+  Floor(const Scene& scene, const Lighting& lighting, const Shader& shader, int spp)
+      : scene_(scene), shader_(shader) {
+    const FloorSpec& f = scene.floor;
+    enabled_ = f.enabled && (f.shadows || f.occlusion);
+    if (!enabled_) return;
+    CatcherSettings cs;
+    cs.sun_samples = std::max(1, (f.sun_samples + spp - 1) / spp);
+    cs.env_samples = std::max(1, (f.env_samples + spp - 1) / spp);
+    cs.occlusion_distance = f.occlusion_distance;
+    cs.seed = scene.render.seed;
+    DiskLight sun = lighting.has_sun ? lighting.sun : DiskLight{};
+    const Shader* sh = &shader;
+    const Scene* sc = &scene;
+    OcclusionFn occluded = [sh, sc](const Vec3& o, const Vec3& d, double t_max) {
+      return sc->occluded(Ray{sh->from_map(o), sh->from_map(d)}, 0, t_max);
+    };
+    catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs);
+    has_sun_ = lighting.has_sun;
+    sun_dir_ = shader.from_map(sun.direction).normalized();
+    sun_half_angle_ = sun.half_angle;
+    for (const SceneObject& o : scene.objects) {
+      const Bounds b = o.shape->bounds();
+      const Vec3 c = b.center();
+      bounds_.push_back({c, (b.hi - b.lo).length() * 0.5});
+    }
+  }
+
+  // Whether some object could block a ray from p that the catcher traces: its bounding
+  // sphere meets the sun's cone, or lies within the occlusion distance. Where nothing can,
+  // the catcher's ratio is exactly 1 (its sums are equal when no ray is blocked), so the
+  // shortcut changes no pixel and skips most of the floor.
+  bool may_be_occluded(const Vec3& p) const {
+    const FloorSpec& f = scene_.floor;
+    for (const BoundingSphere& b : bounds_) {
+      if (!std::isfinite(b.radius)) return true;
+      const Vec3 d = b.center - p;
+      const double dist = d.length();
+      if (dist <= b.radius) return true;
+      if (f.occlusion && dist - b.radius < f.occlusion_distance) return true;
+      if (f.shadows && has_sun_) {
+        const double angle = std::acos(std::max(-1.0, std::min(1.0, d.dot(sun_dir_) / dist)));
+        if (angle <= sun_half_angle_ + std::asin(b.radius / dist) + 1e-9) return true;
+      }
+    }
+    return false;
+  }
+
+  Rgb ratio(const Vec3& p, std::uint32_t seed) const {
+    if (!enabled_) return Rgb(1, 1, 1);
+    if (!may_be_occluded(p)) return Rgb(1, 1, 1);
+    const CatcherSample c = catcher_->evaluate(shader_.to_map(p), seed);
+    const FloorSpec& f = scene_.floor;
+    const double v = f.shadows ? c.sun_visibility : 1.0;
+    const Rgb env = f.occlusion ? c.env_occluded : c.env_unoccluded;
+    Rgb out;
+    for (int i = 0; i < 3; ++i) {
+      const double den = double(c.sun_unoccluded[i]) + c.env_unoccluded[i];
+      out[i] = den > 0 ? static_cast<float>((c.sun_unoccluded[i] * v + env[i]) / den) : 1.0f;
+    }
+    return out;
+  }
+
+ private:
+  const Scene& scene_;
+  const Shader& shader_;
+  bool enabled_ = false;
+  std::optional<ShadowCatcher> catcher_;
+  struct BoundingSphere {
+    Vec3 center;
+    double radius;
+  };
+  std::vector<BoundingSphere> bounds_;
+  bool has_sun_ = false;
+  Vec3 sun_dir_{0, 0, 1};
+  double sun_half_angle_ = 0;
+};
+
+}  // namespace
+
+CatcherCamera catcher_camera(const Camera& cam) {
+  CatcherCamera cc;
+  cc.position = cam.position;
+  cc.forward = cam.look_at - cam.position;
+  cc.up = cam.up;
+  cc.vertical_fov = cam.vertical_fov;
+  cc.width = cam.width;
+  cc.height = cam.height;
+  return cc;
+}
+
+RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  scene.validate();
+  if (lighting.background.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, "render: the lighting has no background map");
+  }
+  const Shader shader(scene, lighting);
+  const RenderSettings& rs = scene.render;
+  const int spp = rs.samples;
+  const int gx = std::max(1, static_cast<int>(std::lround(std::sqrt(double(spp)))));
+  const int gy = (spp + gx - 1) / gx;  // a gx x gy grid of strata, the first spp used
+  const Floor floor(scene, lighting, shader, spp);
+
+  const Camera& cam = scene.camera;
+  const CatcherCamera cc = catcher_camera(cam);
+
+  RenderResult out;
+  out.width = cam.width;
+  out.height = cam.height;
+  const std::size_t pixels = static_cast<std::size_t>(cam.width) * cam.height;
+  out.linear.assign(pixels, Rgb(0, 0, 0));
+  out.display.assign(3 * pixels, 0);
+  const double floor_z = scene.floor.height;
+  const bool floor_on = scene.floor.enabled;
+
+  ProgressTracker tracker(progress, cam.height);
+  tbb::parallel_for(tbb::blocked_range<int>(0, cam.height), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      if (tracker.cancelled()) return;
+      for (int x = 0; x < cam.width; ++x) {
+        const std::size_t index = static_cast<std::size_t>(y) * cam.width + x;
+        const std::uint32_t pseed = point_seed(rs.seed, index);
+        Pcg32 rng(pseed);
+        Rgb sum(0, 0, 0), display_sum(0, 0, 0);
+        for (int i = 0; i < spp; ++i) {
+          const Vec2 jitter = rs.jitter ? stratified_2d(i, gx, gy, rng) : Vec2(0.5, 0.5);
+          const std::uint32_t sseed = point_seed(pseed, static_cast<std::uint64_t>(i) + 1);
+          const Vec3 dir = camera_ray(cc, x + jitter.x, y + jitter.y).normalized();
+          const Ray ray{cam.position, dir};
+          SurfaceHit hit;
+          int obj = -1;
+          Rgb c;
+          if (scene.intersect(ray, 0, Shader::kInf, &hit, &obj)) {
+            c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed);
+          } else {
+            c = shader.background(dir);
+            if (floor_on && dir.z < 0 && cam.position.z > floor_z) {
+              const double t = (floor_z - cam.position.z) / dir.z;
+              Vec3 p = cam.position + dir * t;
+              p.z = floor_z;
+              c = composite_over_background(c, floor.ratio(p, sseed));
+            }
+          }
+          sum += c;
+          if (rs.tonemap_before_average) display_sum += tonemap(rs.tonemap, c, rs.exposure);
+        }
+        const Rgb mean = scale(sum, 1.0 / spp);
+        out.linear[index] = mean;
+        const Rgb shown = rs.tonemap_before_average ? scale(display_sum, 1.0 / spp)
+                                                    : tonemap(rs.tonemap, mean, rs.exposure);
+        for (int ch = 0; ch < 3; ++ch) out.display[3 * index + ch] = srgb_encode(shown[ch]);
+      }
+      tracker.advance(1);
+    }
+  });
+  tracker.throw_if_cancelled();
+  tracker.finish();
+  out.primary_rays = static_cast<long long>(pixels) * spp;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace ibl

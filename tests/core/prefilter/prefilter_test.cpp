@@ -1,0 +1,160 @@
+#include "ibl/prefilter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "ibl/error.h"
+#include "prefilter/exact.h"
+#include "ibl/image_io.h"
+#include "ibl/sky.h"
+
+namespace ibl {
+namespace {
+
+EnvMap filled(int w, int h, const std::function<Rgb(const Vec3&)>& f) {
+  EnvMap m(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) m.set(x, y, f(m.texel_direction(x, y)));
+  return m;
+}
+
+const std::vector<Method> kMethods = {Method::kExact, Method::kPyramid, Method::kSh, Method::kSampled, Method::kAuto};
+
+TEST(Prefilter, FurnaceEveryMethodExponentAndSize) {
+  const Rgb c(0.5f, 1.0f, 2.0f);
+  const EnvMap m = filled(128, 64, [&](const Vec3&) { return c; });
+  std::vector<Lobe> lobes{Lobe::diffuse()};
+  for (double n : {0.0, 1.0, 6.35, 64.0, 2048.0, 1e6}) lobes.push_back(Lobe::phong(n));
+  lobes.push_back(Lobe::mirror());
+  for (Method method : kMethods) {
+    for (int width : {0, 16, 64, 200}) {
+      PrefilterSettings s;
+      s.method = method;
+      s.width = width;
+      s.max_width = 256;
+      s.verify = false;
+      s.samples = 16;
+      for (const PrefilteredMap& pm : prefilter(m, lobes, s)) {
+        for (int y = 0; y < pm.map.height(); ++y)
+          for (int x = 0; x < pm.map.width(); ++x)
+            for (int k = 0; k < 3; ++k)
+              ASSERT_NEAR(pm.map.at(x, y)[k], c[k], 1e-4 * c[k])
+                  << method_name(method) << " " << pm.lobe.name() << " width " << width;
+      }
+    }
+  }
+}
+
+TEST(Prefilter, HalfSkyDiffuseEveryMethod) {
+  // L = 1 above the horizon: E/pi = (1 + n_z) / 2. Read back by bilinear lookup.
+  const EnvMap m = filled(256, 128, [](const Vec3& d) { return d.z > 0 ? Rgb(1, 1, 1) : Rgb(0, 0, 0); });
+  for (Method method : kMethods) {
+    PrefilterSettings s;
+    s.method = method;
+    s.width = 64;
+    s.verify = false;
+    const PrefilteredMap pm = prefilter(m, {Lobe::diffuse()}, s).front();
+    double worst = 0;
+    for (int i = 0; i <= 90; ++i) {
+      const double el = (i * 2.0 - 90.0) * kPi / 180.0;
+      const Vec3 n(std::cos(el) * std::cos(0.3 * i), std::cos(el) * std::sin(0.3 * i), std::sin(el));
+      worst = std::max(worst, std::fabs(pm.map.lookup(n).x - 0.5 * (1.0 + n.z)));
+    }
+    // Sampled: within the noise it reports for itself (and that is below 10%); the others
+    // are quadrature plus read-back (~1/H).
+    if (method == Method::kSampled) {
+      EXPECT_LT(pm.report.expected_error, 0.1);
+      EXPECT_LT(worst, pm.report.expected_error) << method_name(method);
+    } else {
+      EXPECT_LT(worst, 3e-3) << method_name(method);
+    }
+  }
+}
+
+TEST(Prefilter, BrightTexelIsTheClosedFormLobe) {
+  // One bright texel of energy E on black: the Phong map is E (n+1)/2pi max(0, r.w0)^n.
+  const int w = 512, h = 256;
+  EnvMap m(w, h);
+  const int tx = 300, ty = 90;
+  const double omega = m.texel_solid_angle(ty);
+  m.set(tx, ty, Rgb(1000, 1000, 1000));
+  const Vec3 w0 = m.texel_direction(tx, ty);
+  const double energy = 1000 * omega;
+  for (double n : {1.0, 16.0, 200.0}) {
+    for (Method method : {Method::kExact, Method::kPyramid}) {
+      PrefilterSettings s;
+      s.method = method;
+      s.width = 256;
+      s.verify = false;
+      const PrefilteredMap pm = prefilter(m, {Lobe::phong(n)}, s).front();
+      const double peak = energy * (n + 1) / kTwoPi;
+      double worst = 0;
+      for (int y = 0; y < pm.map.height(); ++y)
+        for (int x = 0; x < pm.map.width(); ++x) {
+          const double t = std::max(0.0, pm.map.texel_direction(x, y).dot(w0));
+          worst = std::max(worst, std::fabs(pm.map.at(x, y).x - energy * (n + 1) / kTwoPi * std::pow(t, n)));
+        }
+      // The texel is a small square, not a point: its spread over 0.7 deg is the difference.
+      EXPECT_LT(worst / peak, n > 100 ? 0.02 : 2e-3) << method_name(method) << " n " << n;
+    }
+  }
+}
+
+TEST(Prefilter, ReportIsHonestOnTheBuiltinSky) {
+  const EnvMap sky = make_sky(512, 256);
+  PrefilterSettings s;
+  s.probes = 128;
+  for (const PrefilteredMap& pm : prefilter(sky, {Lobe::diffuse(), Lobe::phong(20.2), Lobe::phong(203)}, s)) {
+    ASSERT_TRUE(pm.report.verified);
+    EXPECT_LE(pm.report.measured_max, s.tolerance) << pm.lobe.name() << " " << pm.report.detail;
+    EXPECT_GT(pm.report.probes, 0);
+  }
+}
+
+TEST(Prefilter, MeasuredErrorIsAgainstAnIndependentExactSum) {
+  // The report's measured error must agree with a check made here with the exact sum.
+  const EnvMap sky = make_sky(256, 128);
+  PrefilterSettings s;
+  s.method = Method::kPyramid;
+  s.width = 32;  // deliberately coarse: a visible error
+  const PrefilteredMap pm = prefilter(sky, {Lobe::phong(64)}, s).front();
+  double worst = 0, peak = 0;
+  for (int y = 0; y < 128; y += 2)
+    for (int x = 0; x < 256; x += 2) {
+      const Vec3 d = sky.texel_direction(x, y);
+      const double ref = luminance(convolve_exact_at(sky, Lobe::phong(64), d));
+      peak = std::max(peak, ref);
+      worst = std::max(worst, std::fabs(luminance(pm.map.lookup(d)) - ref));
+    }
+  EXPECT_GT(pm.report.measured_max, 0.5 * worst / peak);
+  EXPECT_GT(pm.report.measured_max, 0.01);  // 32 texels cannot hold an n = 64 highlight
+}
+
+TEST(Prefilter, RejectsAbsurdSettings) {
+  const EnvMap m(16, 8);
+  PrefilterSettings s;
+  s.tolerance = 0;
+  EXPECT_THROW(prefilter(m, {Lobe::diffuse()}, s), Error);
+  s.tolerance = 0.01;
+  s.width = -3;
+  EXPECT_THROW(prefilter(m, {Lobe::diffuse()}, s), Error);
+  EXPECT_THROW(parse_method("fast"), Error);
+  EXPECT_THROW(prefilter(EnvMap(), {Lobe::diffuse()}, {}), Error);
+}
+
+TEST(Prefilter, CancelThrowsCancelled) {
+  const EnvMap sky = make_sky(128, 64);
+  int calls = 0;
+  try {
+    prefilter(sky, default_chain(), {}, [&](double) { return ++calls < 3; });
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kCancelled);
+  }
+}
+
+}  // namespace
+}  // namespace ibl
