@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
+#include "ibl/lobe.h"
 #include "ibl/prefilter.h"
 #include "ibl/prefilter_set.h"
 #include "map_options.h"
@@ -17,13 +18,25 @@ namespace ibl_cli {
 
 namespace {
 
+// "1,4,16,64,256,1024,4096,mirror": the default chain, as --exponents takes it.
+std::string default_exponent_list() {
+  std::string list;
+  for (double n : ibl::default_phong_exponents()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g,", n);
+    list += buf;
+  }
+  return list + "mirror";
+}
+
 struct PrefilterArgs {
   std::string source;
   std::string convention;
   std::string output;
-  std::string exponents = "1,4,16,64,256,1024,4096,mirror";
+  std::string exponents = default_exponent_list();
   std::string method = "auto";
   bool force = false;
+  bool reuse = false;
   bool no_verify = false;
   bool half = false;
   ibl::PrefilterSettings settings;
@@ -58,9 +71,6 @@ void run_prefilter(PrefilterArgs& a) {
   a.settings.verify = !a.no_verify;
   const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
 
-  // Refuse before any work if an output would be replaced.
-  with_force_hint([&] { ibl::check_prefilter_outputs(a.output, lobes, a.force); });
-
   const ibl::LoadedMap loaded = load_map_source(a.source, opt);
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   ibl::PrefilterSource source;
@@ -69,22 +79,26 @@ void run_prefilter(PrefilterArgs& a) {
                                         : ibl::file_content_hash(a.source);
   source.width = loaded.map.width();
   source.height = loaded.map.height();
-  std::vector<ibl::PrefilteredMap> maps;
-  {
+  ibl::PrefilterFolderOptions fo;
+  fo.reuse = a.reuse;
+  fo.read_reused = false;
+  fo.overwrite = a.force;
+  fo.pixel_type = a.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
+  ibl::PrefilterFolderResult result;
+  with_force_hint([&] {
     ProgressBar bar("prefilter");
-    maps = ibl::prefilter(loaded.map, lobes, a.settings, bar.callback());
-  }
-
-  ibl::PrefilterSetOptions set;
-  set.overwrite = a.force;
-  set.pixel_type = a.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
-  set.tolerance = a.settings.tolerance;
-  set.method_requested = a.method;
-  with_force_hint([&] { ibl::write_prefilter_set(a.output, maps, source, loaded.map.convention(), set); });
+    result = ibl::prefilter_into_folder(loaded.map, lobes, a.settings, a.output, source, fo, bar.callback());
+  });
+  const std::vector<ibl::PrefilteredMap>& maps = result.maps;
 
   double total_seconds = 0;
   for (const ibl::PrefilteredMap& m : maps) {
     const ibl::AccuracyReport& r = m.report;
+    const bool reused = result.reused[static_cast<std::size_t>(&m - maps.data())];
+    if (reused) {
+      std::printf("%-12s %4dx%-4d reused (made from the same input)\n", m.lobe.name().c_str(), r.width, r.height);
+      continue;
+    }
     total_seconds += r.seconds;
     if (r.verified) {
       std::printf("%-12s %4dx%-4d %-8s %.2f ms  error mean %.3f%% max %.3f%% of peak (expected <= %.3f%%)\n",
@@ -96,7 +110,7 @@ void run_prefilter(PrefilterArgs& a) {
                   r.seconds * 1e3, 100 * r.expected_error);
     }
   }
-  std::printf("wrote %zu maps and %s in %.3f s (without the accuracy check)\n", maps.size(),
+  std::printf("wrote %zu maps and %s in %.3f s (without the accuracy check)\n", result.made_count(),
               ibl::prefilter_manifest_path(a.output).c_str(), total_seconds);
 }
 
@@ -125,6 +139,8 @@ void add_prefilter_command(CLI::App& app) {
   cmd->add_flag("--no-verify", args->no_verify, "Skip the accuracy check against the exact sum");
   cmd->add_flag("--half", args->half, "Write half-float EXR");
   cmd->add_flag("--force", args->force, "Replace existing outputs");
+  cmd->add_flag("--reuse", args->reuse,
+                "Keep the maps already in the folder that were made from this input at this tolerance or tighter");
   add_map_options(*cmd, args->map, args->convention);
   cmd->callback([args] { run_prefilter(*args); });
 }

@@ -54,78 +54,48 @@ void make_preview(ibl::Scene* s) {
   s->render.tolerance = std::max(s->render.tolerance, 0.02);
 }
 
-// The lobes prepare_lighting makes for this scene, in its order.
-std::vector<ibl::Lobe> scene_lobes(const ibl::Scene& s) {
-  std::vector<ibl::Lobe> lobes;
-  if (ibl::scene_needs_diffuse(s)) lobes.push_back(ibl::Lobe::diffuse());
-  for (double n : ibl::scene_exponents(s)) lobes.push_back(ibl::Lobe::phong(n));
-  return lobes;
-}
-
-// Lighting with maps reused from `dir` when it holds every lobe for this input, otherwise
-// made and (when `dir` is given) written there for the next run.
+// Lighting with maps reused from `dir` when it holds them for this input, otherwise made and
+// (when `dir` is given) written there for the next run.
 ibl::Lighting lighting_for(const ibl::Scene& scene, const RenderArgs& a, const std::string& map_path) {
   MapSourceOptions mo;
   mo.load.replace_nonfinite = true;
   ibl::LoadedMap loaded = load_map_source(map_path, mo);
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "ibl: warning: %s\n", w.c_str());
-  const bool builtin = map_path.rfind("builtin:", 0) == 0;
-  const std::string input_hash =
-      builtin ? ibl::map_content_hash(loaded.map) : ibl::file_content_hash(map_path);
-
   ibl::LightingOptions lo;
   lo.tolerance = scene.render.tolerance;
   lo.verify = a.verify;
-  const std::vector<ibl::Lobe> lobes = scene_lobes(scene);
+  const std::vector<ibl::Lobe> lobes = ibl::scene_lobes(scene);
   if (a.maps.empty() || lobes.empty()) {
     ProgressBar bar("prefilter");
     return ibl::prepare_lighting(std::move(loaded.map), scene, lo, bar.callback());
   }
+  const bool builtin = map_path.rfind("builtin:", 0) == 0;
+  const std::string input_hash =
+      builtin ? ibl::map_content_hash(loaded.map) : ibl::file_content_hash(map_path);
+  const auto start = std::chrono::steady_clock::now();
+  ibl::Lighting lighting = ibl::split_lighting(std::move(loaded.map), scene);
   // The maps depend on the input and on whether the sun was split off: the residual's set
   // carries the input's hash with a suffix, so `ibl prefilter` output of the plain map is
   // reused by scenes that do not split the sun.
-  ibl::Scene no_lobes = scene;
-  no_lobes.objects.clear();  // prepare only the sun split and the background
-  ibl::Lighting lighting = ibl::prepare_lighting(loaded.map, no_lobes, lo);
-  const std::string hash = input_hash + (lighting.has_sun ? "+residual" : "");
-  const std::vector<bool> reuse = ibl::reusable_maps(a.maps, hash, lobes);
-  if (std::all_of(reuse.begin(), reuse.end(), [](bool b) { return b; })) {
-    for (const ibl::Lobe& lobe : lobes) {
-      ibl::EnvMap m = ibl::load_envmap(ibl::prefilter_map_path(a.maps, lobe)).map;
-      if (lobe.kind == ibl::Lobe::Kind::kDiffuse) {
-        lighting.diffuse = std::move(m);
-      } else {
-        lighting.phong.emplace_back(lobe.exponent, std::move(m));
-      }
-    }
-    std::printf("reused %zu prefiltered maps from %s\n", lobes.size(), a.maps.c_str());
-    return lighting;
-  }
-  ibl::check_prefilter_outputs(a.maps, lobes, a.force);
-  ibl::Lighting made;
+  ibl::PrefilterSource src;
+  src.path = map_path + (lighting.has_sun ? " (residual after the sun split)" : "");
+  src.hash = input_hash + (lighting.has_sun ? "+residual" : "");
+  src.width = lighting.background.width();
+  src.height = lighting.background.height();
+  ibl::PrefilterFolderOptions fo;
+  fo.overwrite = a.force;
+  ibl::PrefilterFolderResult result;
   {
     ProgressBar bar("prefilter");
-    made = ibl::prepare_lighting(std::move(loaded.map), scene, lo, bar.callback());
+    result = ibl::prefilter_into_folder(lighting.residual, lobes, ibl::lighting_prefilter_settings(lo),
+                                        a.maps, src, fo, bar.callback());
   }
-  std::vector<ibl::PrefilteredMap> maps;
-  for (std::size_t i = 0; i < made.reports.size(); ++i) {
-    ibl::PrefilteredMap pm;
-    pm.lobe = lobes[i];
-    pm.report = made.reports[i];
-    pm.map = pm.lobe.kind == ibl::Lobe::Kind::kDiffuse ? made.diffuse : *made.phong_map(pm.lobe.exponent);
-    maps.push_back(std::move(pm));
-  }
-  ibl::PrefilterSource src;
-  src.path = map_path + (made.has_sun ? " (residual after the sun split)" : "");
-  src.hash = hash;
-  src.width = made.background.width();
-  src.height = made.background.height();
-  ibl::PrefilterSetOptions so;
-  so.overwrite = a.force;
-  so.tolerance = lo.tolerance;
-  ibl::write_prefilter_set(a.maps, maps, src, made.residual.convention(), so);
-  std::printf("wrote %zu prefiltered maps to %s\n", maps.size(), a.maps.c_str());
-  return made;
+  const std::size_t made = result.made_count();
+  if (made < lobes.size()) std::printf("reused %zu prefiltered maps from %s\n", lobes.size() - made, a.maps.c_str());
+  if (made > 0) std::printf("wrote %zu prefiltered maps to %s\n", made, a.maps.c_str());
+  lighting.add_maps(std::move(result.maps));
+  lighting.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return lighting;
 }
 
 void run_render(const RenderArgs& a) {

@@ -5,13 +5,13 @@ set(IBL_CORE_BASE      base/error.cpp base/progress.cpp)
 set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.cpp sphere/frame.cpp
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
                        sphere/stats.cpp)
-set(IBL_CORE_IO        io/atomic_file.cpp io/image_io.cpp io/content_hash.cpp io/display.cpp)
+set(IBL_CORE_IO        io/atomic_file.cpp io/image_io.cpp io/content_hash.cpp)
 set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/exact.cpp prefilter/pyramid.cpp prefilter/spots.cpp
                        prefilter/sampled.cpp prefilter/prefilter.cpp prefilter/prefilter_set.cpp)
 set(IBL_CORE_LIGHT     light/sun.cpp light/median_cut.cpp light/hybrid.cpp light/occlusion.cpp
                        light/shadow_catcher.cpp light/sky.cpp)
-set(IBL_CORE_RENDER    render/scene.cpp render/scene_file.cpp render/shape.cpp render/mesh.cpp
+set(IBL_CORE_RENDER    render/display.cpp render/scene.cpp render/scene_file.cpp render/shape.cpp render/mesh.cpp
                        render/mandelbulb.cpp render/tracer.cpp render/reference_tracer.cpp)
 set(IBL_CORE_EXPORT    export/pov_export.cpp export/blender_export.cpp)
 

@@ -1,63 +1,63 @@
 """Which prefiltered lobes a scene needs: Principled roughness -> Phong exponent (bpy-free).
 
-The mapping, in three published steps:
-  1. GGX / Trowbridge-Reitz width: alpha = roughness^2, as Blender's Principled BSDF and the
-     Disney model define it (Burley 2012, "Physically-Based Shading at Disney", section 5.4).
-  2. Blinn-Phong exponent with the same highlight: n_blinn = 2 / alpha^2 - 2
-     (Walter, Marschner, Li, Torrance 2007, "Microfacet Models for Refraction through Rough
-     Surfaces", eq. 30, the Beckmann/Phong correspondence).
-  3. Reflection-vector Phong, whose lobe is about the half-vector lobe's width doubled, so its
-     exponent is about a quarter: n_phong = n_blinn / 4 (the half angle between the normal and
-     the half-vector is half the angle between the reflection vector and the light).
+The facts are the core's (core/include/ibl/lobe.h), read through the C ABI so the addon never
+restates them: the lobe names (the maps' file stems), the default Phong exponents (powers of
+4 from 1 to 4096: each step halves the lobe's angular width), the roughness <-> exponent
+mapping n = (1 / r^4 - 1) / 2 (its derivation is in lobe.h) and the mirror threshold (an
+exponent above 8192).
 
-So n = (1 / roughness^4 - 1) / 2. The exponent is clamped to [MIN_EXPONENT, MAX_EXPONENT] and
-rounded in log space to the nearest of EXPONENTS (powers of 4: each step halves the lobe's
-angular width), so that a scene with many materials needs only a few maps. A roughness
-below MIRROR_ROUGHNESS (exponent above 8192) is a mirror: the source map itself.
+This module adds the addon's choice on top: a material's exponent is clamped to the default
+exponents' range and rounded in log space to the nearest of them, so that a scene with many
+materials needs only a few maps; above the mirror threshold the material is a mirror, which
+reads the source map itself.
 """
 import math
 
-EXPONENTS = (1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0)
-MIN_EXPONENT = EXPONENTS[0]
-MAX_EXPONENT = EXPONENTS[-1]
-MIRROR_EXPONENT = 8192.0
-# (1 / r^4 - 1) / 2 = 8192  ->  r = (1 / 16385) ** 0.25
-MIRROR_ROUGHNESS = (1.0 / (2.0 * MIRROR_EXPONENT + 1.0)) ** 0.25
+from . import native
+
 DIFFUSE = "diffuse"
 MIRROR = "mirror"
 
+_library = None
+
+
+def _core():
+    """The native library, loaded on first use (native.load(): the addon's bundled copy, or
+    IBL_C_LIBRARY)."""
+    global _library
+    if _library is None:
+        _library = native.load()
+    return _library
+
+
+def exponents():
+    """The default Phong exponents, ascending (the core's default_phong_exponents())."""
+    return _core().default_exponents()
+
 
 def roughness_to_exponent(roughness):
-    """The unclamped, unquantized reflection-vector Phong exponent for a Principled roughness.
-
-    Returns math.inf for roughness 0 and 0 for roughness >= 1.
-    """
-    r = min(max(float(roughness), 0.0), 1.0)
-    if r == 0.0:
-        return math.inf
-    return max(0.0, (1.0 / r ** 4 - 1.0) / 2.0)
+    """The unclamped, unquantized Phong exponent for a Principled roughness (clamped to [0, 1]):
+    math.inf for roughness 0 and 0 for roughness >= 1."""
+    return _core().roughness_to_exponent(float(roughness))
 
 
 def exponent_to_roughness(n):
     """Inverse of roughness_to_exponent: the roughness whose exponent is n (n >= 0)."""
-    if n <= 0:
-        return 1.0
-    if math.isinf(n):
-        return 0.0
-    return (1.0 / (2.0 * n + 1.0)) ** 0.25
+    return _core().exponent_to_roughness(float(n))
 
 
 def quantize_exponent(n):
-    """The nearest of EXPONENTS to n in log space, after clamping (n must be finite)."""
-    n = min(max(n, MIN_EXPONENT), MAX_EXPONENT)
+    """The nearest of exponents() to n in log space, after clamping (n must be finite)."""
+    grid = exponents()
+    n = min(max(n, grid[0]), grid[-1])
     ln = math.log(n)
-    return min(EXPONENTS, key=lambda e: (abs(math.log(e) - ln), e))
+    return min(grid, key=lambda e: (abs(math.log(e) - ln), e))
 
 
 def lobe_for_roughness(roughness):
     """The lobe a material of this roughness uses: MIRROR or a quantized exponent (float)."""
     n = roughness_to_exponent(roughness)
-    if n > MIRROR_EXPONENT:
+    if n > _core().mirror_exponent():
         return MIRROR
     return quantize_exponent(n)
 
@@ -93,14 +93,7 @@ def lobes_for_roughnesses(roughnesses, include_diffuse=True):
 
 def lobe_name(lobe):
     """The file stem the core writes for a lobe: "diffuse", "mirror", "phong_64", "phong_6.35"."""
-    if lobe in (DIFFUSE, MIRROR):
-        return lobe
-    return "phong_%s" % format_g(float(lobe))
-
-
-def format_g(x):
-    """C's printf("%g"): six significant digits, no trailing zeros."""
-    return "%g" % x
+    return _core().lobe_name(lobe)
 
 
 def parse_lobe(text):
@@ -114,8 +107,3 @@ def parse_lobe(text):
     if not math.isfinite(n) or n < 0:
         raise ValueError("not a Phong exponent: %r" % text)
     return n
-
-
-def phong_levels(lobes):
-    """log4 of the Phong exponents among lobes, sorted ascending (the node group's grid)."""
-    return sorted(math.log(float(x), 4.0) for x in lobes if x not in (DIFFUSE, MIRROR))

@@ -34,18 +34,21 @@ Library (attributes version: str, version_number: int (major<<16|minor<<8|patch)
         ring_texels, max_regions, min_share, max_half_angle (radians), as in sun.h.
     prefilter_to_files(envmap, lobes, out_dir, tolerance=0.005, overwrite=False,
                        progress=None, source_path=None, method="auto", width=0,
-                       half=False, verify=True) -> list[dict]
+                       half=False, verify=True, reuse=False) -> list[dict]
         lobes: "diffuse", "mirror", a Phong exponent (int or float) or "phong_<n>".
         Writes <Lobe::name()>.exr per lobe and manifest.json exactly as `ibl prefilter`
         does (source hash of source_path when given, else of the map's own file, else of
-        its pixels). Refuses (IblError code 10) before any work if a file would be
-        replaced. One dict per lobe: name, kind ("diffuse"/"phong"/"mirror"), exponent
-        (the core's: 1.0 for diffuse, inf for the mirror), path, width, height, method,
-        measured_mean, measured_max (None without the check), expected_error, detail,
-        seconds.
+        its pixels). With reuse, keeps the maps already there that were made from this
+        input at this tolerance or tighter. Refuses (IblError code 10) before any work if a
+        map to be made would replace a file. One dict per lobe: name, kind
+        ("diffuse"/"phong"/"mirror"), exponent (the core's: 1.0 for diffuse, inf for the
+        mirror), path, width, height, method, measured_mean, measured_max (None without the
+        check), expected_error, detail, seconds, reused.
     prefilter_to_buffer(envmap, lobe, width=0, tolerance=0.005, progress=None,
                         method="auto") -> (width, height, array.array('f'))
         RGB floats, rows top-first.
+    lobe_name(lobe) -> str, default_exponents() -> tuple, roughness_to_exponent(r),
+    exponent_to_roughness(n), mirror_exponent(): the lobes' facts from the core (lobe.h).
     reusable_maps(out_dir, source_hash, lobes) -> list[bool]
         per lobe: out_dir/manifest.json has this source hash, lists the lobe and its file
         exists.
@@ -89,6 +92,9 @@ __all__ = [
 ]
 
 EXPECTED_VERSION_MAJOR = 0
+# 0.x: minor versions change structs (0.2 added ibl_write_settings.reuse and
+# ibl_prefiltered_info.reused), so this module needs at least this minor.
+MINIMUM_VERSION_MINOR = 2
 NATIVE_LIBRARY_ERROR = -1
 
 # ibl_status values (ibl_c.h); 0 to 12 are the core's ibl::ErrorCode.
@@ -209,12 +215,13 @@ class _PrefilteredInfo(ctypes.Structure):
                 ("width", ctypes.c_int), ("height", ctypes.c_int), ("verified", ctypes.c_int),
                 ("probes", ctypes.c_int), ("peak", ctypes.c_double),
                 ("expected_error", ctypes.c_double), ("measured_mean", ctypes.c_double),
-                ("measured_max", ctypes.c_double), ("seconds", ctypes.c_double)]
+                ("measured_max", ctypes.c_double), ("seconds", ctypes.c_double),
+                ("reused", ctypes.c_int)]
 
 
 class _WriteSettings(ctypes.Structure):
     _fields_ = [("overwrite", ctypes.c_int), ("half", ctypes.c_int),
-                ("source_path", ctypes.c_char_p)]
+                ("source_path", ctypes.c_char_p), ("reuse", ctypes.c_int)]
 
 
 class _Sphere(ctypes.Structure):
@@ -302,6 +309,11 @@ _SIGNATURES = [
     ("ibl_prefilter_to_files", _status, [_ENVMAP, _P(_Lobe), _size, _P(_PrefilterSettings), _cstr,
                                          _P(_WriteSettings), _PROGRESS_FN, _vp, _P(_SET)]),
     ("ibl_prefilter_reusable", _status, [_cstr, _cstr, _P(_Lobe), _size, _P(ctypes.c_int)]),
+    ("ibl_lobe_name", _status, [_P(_Lobe), ctypes.c_char_p, _size]),
+    ("ibl_default_exponents", _status, [_P(ctypes.c_double), _size, _P(_size)]),
+    ("ibl_roughness_to_exponent", ctypes.c_double, [ctypes.c_double]),
+    ("ibl_exponent_to_roughness", ctypes.c_double, [ctypes.c_double]),
+    ("ibl_mirror_exponent", ctypes.c_double, []),
     ("ibl_catcher_settings_init", None, [_P(_CatcherSettings)]),
     ("ibl_catcher_ratio", _status, [_ANALYSIS, _P(_Plane), _P(_Scene), _P(_CatcherSettings),
                                     _P(ctypes.c_double), _size, _P(ctypes.c_float), _PROGRESS_FN,
@@ -575,10 +587,11 @@ class Library:
         self.version_number = int(self._c.ibl_version())
         self.version = _text(self._c.ibl_version_string())
         major = self.version_number >> 16
-        if major != EXPECTED_VERSION_MAJOR:
+        minor = (self.version_number >> 8) & 0xFF
+        if major != EXPECTED_VERSION_MAJOR or minor < MINIMUM_VERSION_MINOR:
             raise NativeLibraryError(
-                "%s: version %s (major %d), but this addon needs major version %d"
-                % (path, self.version, major, EXPECTED_VERSION_MAJOR))
+                "%s: version %s, but this addon needs major version %d, minor %d or later"
+                % (path, self.version, EXPECTED_VERSION_MAJOR, MINIMUM_VERSION_MINOR))
 
     def __repr__(self):
         return "<ibl Library %s at %s>" % (self.version, self.path)
@@ -672,7 +685,7 @@ class Library:
 
     def prefilter_to_files(self, envmap, lobes, out_dir, tolerance=0.005, overwrite=False,
                            progress=None, source_path=None, method="auto", width=0, half=False,
-                           verify=True):
+                           verify=True, reuse=False):
         arr, n = _lobe_array(lobes)
         s = self._prefilter_settings(tolerance, width, method, verify)
         w = _WriteSettings()
@@ -681,6 +694,7 @@ class Library:
         w.half = 1 if half else 0
         source = None if source_path is None else _path_bytes(source_path, "source_path")
         w.source_path = source
+        w.reuse = 1 if reuse else 0
         t = _Trampoline(progress)
         out = _SET()
         status = self._c.ibl_prefilter_to_files(_envmap(envmap), arr, n, ctypes.byref(s),
@@ -728,6 +742,29 @@ class Library:
                                                    str(source_hash).encode("ascii", "replace"),
                                                    arr, n, flags))
         return [bool(f) for f in flags]
+
+    # the lobes' facts (the core's lobe.h)
+    def lobe_name(self, lobe):
+        buf = ctypes.create_string_buffer(64)
+        l = _lobe(lobe)
+        self._check(self._c.ibl_lobe_name(ctypes.byref(l), buf, len(buf)))
+        return _text(buf.value)
+
+    def default_exponents(self):
+        count = _size()
+        self._check(self._c.ibl_default_exponents(None, 0, ctypes.byref(count)))
+        out = (ctypes.c_double * count.value)()
+        self._check(self._c.ibl_default_exponents(out, count.value, ctypes.byref(count)))
+        return tuple(out)
+
+    def roughness_to_exponent(self, roughness):
+        return float(self._c.ibl_roughness_to_exponent(float(roughness)))
+
+    def exponent_to_roughness(self, exponent):
+        return float(self._c.ibl_exponent_to_roughness(float(exponent)))
+
+    def mirror_exponent(self):
+        return float(self._c.ibl_mirror_exponent())
 
     # sun shadows and the catcher
     def catcher_ratio(self, analysis, points, normal=(0, 0, 1), spheres=(), boxes=(), sun_samples=64,
@@ -820,4 +857,5 @@ def _info_dict(info):
         "expected_error": info.expected_error,
         "detail": _text(info.detail),
         "seconds": info.seconds,
+        "reused": bool(info.reused),
     }

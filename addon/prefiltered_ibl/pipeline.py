@@ -7,7 +7,6 @@ renamed, so a cancelled or failed run leaves no half-written map.
 """
 import json
 import os
-import shutil
 import tempfile
 
 from . import lobes as lobes_mod
@@ -122,35 +121,19 @@ def prefilter(lib, source_path, folder, lobes, tolerance=0.005, progress=None):
     content_hash = lib.file_content_hash(source_path)
     wanted = [l for l in lobes if l != lobes_mod.MIRROR]
     os.makedirs(folder, exist_ok=True)
-    old = manifest_mod.read(folder)
-    reusable, missing = manifest_mod.split_reusable(old, folder, content_hash, wanted, tolerance)
-    made = []
-    entries = dict(reusable)
-    if missing:
-        partial = tempfile.mkdtemp(prefix=".partial-", dir=folder)
-        try:
-            with lib.load_map(source_path) as envmap:
-                lib.prefilter_to_files(envmap, missing, partial, tolerance=tolerance, overwrite=True,
-                                       progress=progress, source_path=os.path.abspath(source_path))
-            new = manifest_mod.read(partial)
-            if new is None:
-                raise RuntimeError("the native prefilter wrote no manifest.json")
-            for e in new.get("maps", ()):
-                name = lobes_mod.lobe_name(manifest_mod.entry_lobe(e))
-                os.replace(os.path.join(partial, e["file"]), os.path.join(folder, e["file"]))
-                entries[name] = e
-                made.append(name)
-            merged = manifest_mod.merge(old, new, content_hash)
-            manifest_mod.write_atomic(folder, merged)
-        finally:
-            shutil.rmtree(partial, ignore_errors=True)
+    # The core reuses the maps made from this input at this tolerance or tighter, makes the
+    # rest and rewrites the manifest to list both (prefilter_into_folder, prefilter_set.h).
+    with lib.load_map(source_path) as envmap:
+        infos = lib.prefilter_to_files(envmap, wanted, folder, tolerance=tolerance, overwrite=True,
+                                       reuse=True, progress=progress,
+                                       source_path=os.path.abspath(source_path))
     progress(1.0)
-    maps = {}
-    for lobe in wanted:
-        name = lobes_mod.lobe_name(lobe)
-        e = entries.get(name)
-        if e is None:
-            raise RuntimeError("the prefilter made no map for %s" % name)
-        maps[name] = os.path.join(folder, e.get("file", name + ".exr"))
+    new = manifest_mod.read(folder)
+    entries = {}
+    for e in (new or {}).get("maps", ()):
+        entries[lobes_mod.lobe_name(manifest_mod.entry_lobe(e))] = e
+    maps = {i["name"]: i["path"] for i in infos}
+    made = [i["name"] for i in infos if not i["reused"]]
+    reusable = [i["name"] for i in infos if i["reused"]]
     return {"hash": content_hash, "maps": maps, "made": made, "reused": sorted(reusable),
             "entries": entries}

@@ -48,7 +48,7 @@ extern "C" {
  * Version. A different major version is a different ABI; minor versions only add. */
 
 #define IBL_C_VERSION_MAJOR 0
-#define IBL_C_VERSION_MINOR 1
+#define IBL_C_VERSION_MINOR 2
 #define IBL_C_VERSION_PATCH 0
 /* The value ibl_version() returns for these numbers. */
 #define IBL_C_VERSION_PACK(major, minor, patch) \
@@ -289,6 +289,7 @@ typedef struct ibl_prefiltered_info {
   double measured_mean;  /* mean |luminance error| / peak at the probes */
   double measured_max;   /* max |luminance error| / peak at the probes */
   double seconds;        /* time to make it, without the check */
+  int reused;            /* ibl_prefilter_to_files: 1 if the map was already in the folder */
 } ibl_prefiltered_info;
 IBL_C_API ibl_status ibl_prefiltered_set_count(const ibl_prefiltered_set* set, size_t* out_count);
 IBL_C_API ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* set, size_t index,
@@ -302,15 +303,19 @@ typedef struct ibl_write_settings {
   int half;                /* nonzero: half-float EXR maps */
   const char* source_path; /* the input named in the manifest, and hashed if it is a file;
                               NULL: the map's own file (or its pixels if not from a file) */
+  int reuse;               /* nonzero: keep the maps already in `dir` that were made from this
+                              input (same content hash) at this tolerance or tighter */
 } ibl_write_settings;
 IBL_C_API void ibl_write_settings_init(ibl_write_settings* settings);
 
 /* Prefilters and writes the set to `dir` as `ibl prefilter` does: one float EXR per lobe
  * named by the lobe (diffuse.exr, phong_64.exr, mirror.exr) and manifest.json, in the same
- * format. Refuses (IBL_ERROR_FILE_EXISTS) before any work if a file would be replaced and
- * overwrite is 0; every map is computed before any file is written, and the manifest is
- * written last, atomically. out_set may be NULL; otherwise it gets the set, with the paths
- * written. */
+ * format (the core's prefilter_into_folder(), as `ibl prefilter` and `ibl render --maps`).
+ * With reuse, the maps already in `dir` that were made from this input are kept and the
+ * manifest lists old and new. Refuses (IBL_ERROR_FILE_EXISTS) before any work if a map to be
+ * made would replace a file and overwrite is 0; every map is computed before any file is
+ * written, and the manifest is written last, atomically. out_set may be NULL; otherwise it
+ * gets the set (a reused map read back from its file), with the paths and `reused` flags. */
 IBL_C_API ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes,
                                             size_t lobe_count,
                                             const ibl_prefilter_settings* settings,
@@ -324,6 +329,20 @@ IBL_C_API ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lob
 IBL_C_API ibl_status ibl_prefilter_reusable(const char* dir, const char* source_hash,
                                             const ibl_lobe* lobes, size_t lobe_count,
                                             int* out_flags);
+
+/* The lobes' facts, defined once in the core (lobe.h), so that callers never restate them.
+ * ibl_lobe_name: the lobe's name and map file stem ("diffuse", "phong_64", "phong_6.35",
+ * "mirror") into out; IBL_ERROR_BUFFER_TOO_SMALL if size cannot hold it (32 always can). */
+IBL_C_API ibl_status ibl_lobe_name(const ibl_lobe* lobe, char* out, size_t size);
+/* The default Phong exponents (1, 4, 16, ..., 4096): *out_count gets how many there are and
+ * out (may be NULL when capacity is 0) the first min(capacity, count) of them. */
+IBL_C_API ibl_status ibl_default_exponents(double* out, size_t capacity, size_t* out_count);
+/* Principled roughness -> reflection-vector Phong exponent, n = (1 / r^4 - 1) / 2 (+inf at
+ * r = 0, 0 at r >= 1), and back, r = (1 / (2n + 1))^(1/4); lobe.h gives the derivation. */
+IBL_C_API double ibl_roughness_to_exponent(double roughness);
+IBL_C_API double ibl_exponent_to_roughness(double exponent);
+/* Exponents above this are mirrors (8192). */
+IBL_C_API double ibl_mirror_exponent(void);
 
 /* ---------------------------------------------------------------------------------------
  * Sun shadows and the shadow-catcher ground plane, over a scene of spheres and boxes. */

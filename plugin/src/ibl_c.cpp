@@ -70,6 +70,7 @@ struct ibl_prefiltered_set {
   // Kept beside the maps so the const char* in ibl_prefiltered_info stay valid.
   std::vector<std::string> names;
   std::vector<std::string> paths;  // "" until written
+  std::vector<bool> reused;        // per map, from ibl_prefilter_to_files (empty otherwise)
 };
 
 namespace {
@@ -166,10 +167,80 @@ std::vector<ibl::Lobe> lobes_of(const ibl_lobe* lobes, size_t count, const char*
   return out;
 }
 
-ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, const char* function) {
-  ibl_prefilter_settings c;
-  ibl_prefilter_settings_init(&c);
+// ---------------------------------------------------------------------------------------
+// Settings: each C struct and its core struct share one list of fields (the *_fields
+// functions), used both ways: *_init() copies the core's defaults out, and the entry points
+// copy the caller's values in. Booleans are ints and enums are ints in the C structs.
+
+void assign(int& c, bool core) { c = core ? 1 : 0; }
+void assign(bool& core, int c) { core = c != 0; }
+void assign(int& c, ibl::Method core) { c = static_cast<int>(core); }
+void assign(ibl::Method& core, int c) { core = static_cast<ibl::Method>(c); }
+void assign(int& c, ibl::Convention core) { c = static_cast<int>(core); }
+void assign(ibl::Convention& core, int c) { core = static_cast<ibl::Convention>(c); }
+template <class A, class B>
+void assign(A& to, const B& from) {
+  to = static_cast<A>(from);
+}
+struct CoreToC {
+  template <class C, class Core>
+  void operator()(C& c, const Core& core) const { assign(c, core); }
+};
+struct CToCore {
+  template <class C, class Core>
+  void operator()(const C& c, Core& core) const { assign(core, c); }
+};
+
+template <class C, class Core, class F>
+void load_fields(C& c, Core& core, F f) {
+  f(c.replace_nonfinite, core.replace_nonfinite);
+  f(c.max_pixels, core.max_pixels);
+  f(c.convention, core.convention);
+}
+
+template <class C, class Core, class F>
+void sun_fields(C& c, Core& core, F f) {
+  f(c.seed_contrast, core.seed_contrast);
+  f(c.grow_contrast, core.grow_contrast);
+  f(c.background_radius, core.background_radius);
+  f(c.rim_texels, core.rim_texels);
+  f(c.ring_texels, core.ring_texels);
+  f(c.max_regions, core.max_regions);
+  f(c.min_share, core.min_share);
+  f(c.max_half_angle, core.max_half_angle);
+}
+
+template <class C, class Core, class F>
+void prefilter_fields(C& c, Core& core, F f) {
+  f(c.method, core.method);
+  f(c.tolerance, core.tolerance);
+  f(c.width, core.width);
+  f(c.max_width, core.max_width);
+  f(c.samples, core.samples);
+  f(c.seed, core.seed);
+  f(c.verify, core.verify);
+  f(c.probes, core.probes);
+}
+
+template <class C, class Core, class F>
+void catcher_fields(C& c, Core& core, F f) {
+  f(c.sun_samples, core.sun_samples);
+  f(c.env_samples, core.env_samples);
+  f(c.occlusion_distance, core.occlusion_distance);
+  f(c.seed, core.seed);
+}
+
+// The caller's settings, or the defaults where it passed NULL.
+template <class C, void (*Init)(C*)>
+C settings_or_default(const C* s) {
+  C c;
+  Init(&c);
   if (s != nullptr) c = *s;
+  return c;
+}
+
+ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, const char* function) {
+  const ibl_prefilter_settings c = settings_or_default<ibl_prefilter_settings, ibl_prefilter_settings_init>(s);
   if (c.method < IBL_METHOD_AUTO || c.method > IBL_METHOD_SAMPLED) {
     invalid(std::string(function) + ": method " + std::to_string(c.method) + " is not 0 to 4");
   }
@@ -181,21 +252,12 @@ ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, co
             ": width must be >= 0, max_width >= 2, samples and probes >= 1");
   }
   ibl::PrefilterSettings p;
-  p.method = static_cast<ibl::Method>(c.method);
-  p.tolerance = c.tolerance;
-  p.width = c.width;
-  p.max_width = c.max_width;
-  p.samples = c.samples;
-  p.seed = c.seed;
-  p.verify = c.verify != 0;
-  p.probes = c.probes;
+  prefilter_fields(c, p, CToCore{});
   return p;
 }
 
 ibl::SaveOptions save_options_of(const ibl_save_settings* s) {
-  ibl_save_settings c;
-  ibl_save_settings_init(&c);
-  if (s != nullptr) c = *s;
+  const ibl_save_settings c = settings_or_default<ibl_save_settings, ibl_save_settings_init>(s);
   ibl::SaveOptions o;
   o.overwrite = c.overwrite != 0;
   o.pixel_type = c.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
@@ -298,9 +360,7 @@ const char* ibl_status_name(int status) {
 void ibl_load_settings_init(ibl_load_settings* settings) {
   if (settings == nullptr) return;
   const ibl::LoadOptions d;
-  settings->replace_nonfinite = d.replace_nonfinite ? 1 : 0;
-  settings->max_pixels = d.max_pixels;
-  settings->convention = static_cast<int>(d.convention);
+  load_fields(*settings, d, CoreToC{});
 }
 
 ibl_status ibl_load_map(const char* path, const ibl_load_settings* settings, ibl_envmap** out_map) {
@@ -308,14 +368,11 @@ ibl_status ibl_load_map(const char* path, const ibl_load_settings* settings, ibl
   return guarded([&] {
     require(out_map, "ibl_load_map", "out_map");
     require(path, "ibl_load_map", "path");
-    ibl_load_settings c;
-    ibl_load_settings_init(&c);
-    if (settings != nullptr) c = *settings;
+    const ibl_load_settings c = settings_or_default<ibl_load_settings, ibl_load_settings_init>(settings);
     if (c.max_pixels <= 0) invalid("ibl_load_map: max_pixels must be > 0");
+    convention_of(c.convention, "ibl_load_map");  // checks the value
     ibl::LoadOptions o;
-    o.replace_nonfinite = c.replace_nonfinite != 0;
-    o.max_pixels = c.max_pixels;
-    o.convention = convention_of(c.convention, "ibl_load_map");
+    load_fields(c, o, CToCore{});
     ibl::LoadedMap loaded = ibl::load_envmap(path, o);
     auto m = std::make_unique<ibl_envmap>();
     m->map = std::move(loaded.map);
@@ -448,14 +505,7 @@ ibl_status ibl_envmap_content_hash(const ibl_envmap* map, char* out, size_t size
 void ibl_sun_settings_init(ibl_sun_settings* settings) {
   if (settings == nullptr) return;
   const ibl::SunSettings d;
-  settings->seed_contrast = d.seed_contrast;
-  settings->grow_contrast = d.grow_contrast;
-  settings->background_radius = d.background_radius;
-  settings->rim_texels = d.rim_texels;
-  settings->ring_texels = d.ring_texels;
-  settings->max_regions = d.max_regions;
-  settings->min_share = d.min_share;
-  settings->max_half_angle = d.max_half_angle;
+  sun_fields(*settings, d, CoreToC{});
 }
 
 ibl_status ibl_analyze(const ibl_envmap* map, const ibl_sun_settings* settings,
@@ -464,18 +514,9 @@ ibl_status ibl_analyze(const ibl_envmap* map, const ibl_sun_settings* settings,
   return guarded([&] {
     require(map, "ibl_analyze", "map");
     require(out_analysis, "ibl_analyze", "out_analysis");
-    ibl_sun_settings c;
-    ibl_sun_settings_init(&c);
-    if (settings != nullptr) c = *settings;
+    const ibl_sun_settings c = settings_or_default<ibl_sun_settings, ibl_sun_settings_init>(settings);
     ibl::SunSettings s;
-    s.seed_contrast = c.seed_contrast;
-    s.grow_contrast = c.grow_contrast;
-    s.background_radius = c.background_radius;
-    s.rim_texels = c.rim_texels;
-    s.ring_texels = c.ring_texels;
-    s.max_regions = c.max_regions;
-    s.min_share = c.min_share;
-    s.max_half_angle = c.max_half_angle;
+    sun_fields(c, s, CToCore{});
     auto a = std::make_unique<ibl_analysis>();
     a->analysis = ibl::analyze_sun(map->map, s, progress_of(progress, user_data));
     *out_analysis = a.release();
@@ -567,14 +608,7 @@ ibl_status ibl_analysis_write_residual(const ibl_analysis* analysis, const char*
 void ibl_prefilter_settings_init(ibl_prefilter_settings* settings) {
   if (settings == nullptr) return;
   const ibl::PrefilterSettings d;
-  settings->method = static_cast<int>(d.method);
-  settings->tolerance = d.tolerance;
-  settings->width = d.width;
-  settings->max_width = d.max_width;
-  settings->samples = d.samples;
-  settings->seed = d.seed;
-  settings->verify = d.verify ? 1 : 0;
-  settings->probes = d.probes;
+  prefilter_fields(*settings, d, CoreToC{});
 }
 
 ibl_status ibl_prefilter(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
@@ -618,8 +652,9 @@ ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* set, size_t index
     i.method = ibl::method_name(r.method);
     i.detail = r.detail.c_str();
     i.path = set->paths[index].c_str();
-    i.width = m.map.width();
-    i.height = m.map.height();
+    i.width = r.width;
+    i.height = r.height;
+    i.reused = set->reused.empty() ? 0 : (set->reused[index] ? 1 : 0);
     i.verified = r.verified ? 1 : 0;
     i.probes = r.probes;
     i.peak = r.peak;
@@ -645,9 +680,11 @@ ibl_status ibl_prefiltered_set_copy_pixels(const ibl_prefiltered_set* set, size_
 
 void ibl_write_settings_init(ibl_write_settings* settings) {
   if (settings == nullptr) return;
-  settings->overwrite = 0;
+  const ibl::PrefilterFolderOptions d;
+  settings->overwrite = d.overwrite ? 1 : 0;
   settings->half = 0;
   settings->source_path = nullptr;
+  settings->reuse = 0;
 }
 
 ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
@@ -662,18 +699,12 @@ ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, 
     require(dir, fn, "dir");
     const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, fn);
     const ibl::PrefilterSettings s = prefilter_settings_of(settings, fn);
-    ibl_write_settings w;
-    ibl_write_settings_init(&w);
-    if (write_settings != nullptr) w = *write_settings;
-
-    ibl::PrefilterSetOptions o;
+    const ibl_write_settings w = settings_or_default<ibl_write_settings, ibl_write_settings_init>(write_settings);
+    ibl::PrefilterFolderOptions o;
+    o.reuse = w.reuse != 0;
     o.overwrite = w.overwrite != 0;
     o.pixel_type = w.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
-    o.tolerance = s.tolerance;
-    o.method_requested = ibl::method_name(s.method);
-    // Everything that can be refused is refused before the work: existing outputs, and a
-    // source file that cannot be hashed.
-    ibl::check_prefilter_outputs(dir, l, o.overwrite);
+    // A source file that cannot be hashed is refused before the work.
     ibl::PrefilterSource src;
     if (w.source_path != nullptr) {
       src.path = w.source_path;
@@ -684,14 +715,12 @@ ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, 
     }
     src.width = map->map.width();
     src.height = map->map.height();
-
-    std::vector<ibl::PrefilteredMap> maps =
-        ibl::prefilter(map->map, l, s, progress_of(progress, user_data));
-    const std::vector<std::string> files =
-        ibl::write_prefilter_set(dir, maps, src, map->map.convention(), o);
+    ibl::PrefilterFolderResult r =
+        ibl::prefilter_into_folder(map->map, l, s, dir, src, o, progress_of(progress, user_data));
     if (out_set != nullptr) {
-      std::unique_ptr<ibl_prefiltered_set> set = new_set(std::move(maps));
-      set->paths = files;
+      std::unique_ptr<ibl_prefiltered_set> set = new_set(std::move(r.maps));
+      set->paths = std::move(r.paths);
+      set->reused = std::move(r.reused);
       *out_set = set.release();
     }
   });
@@ -710,16 +739,48 @@ ibl_status ibl_prefilter_reusable(const char* dir, const char* source_hash, cons
   });
 }
 
+ibl_status ibl_lobe_name(const ibl_lobe* lobe, char* out, size_t size) {
+  return guarded([&] {
+    const char* fn = "ibl_lobe_name";
+    require(lobe, fn, "lobe");
+    require(out, fn, "out");
+    const std::string name = lobe_of(*lobe, fn).name();
+    if (size < name.size() + 1) {
+      throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
+                  std::string(fn) + ": the buffer must hold " + std::to_string(name.size() + 1) + " chars");
+    }
+    std::memcpy(out, name.c_str(), name.size() + 1);
+  });
+}
+
+ibl_status ibl_default_exponents(double* out, size_t capacity, size_t* out_count) {
+  return guarded([&] {
+    require(out_count, "ibl_default_exponents", "out_count");
+    if (capacity > 0) require(out, "ibl_default_exponents", "out");
+    const std::vector<double> e = ibl::default_phong_exponents();
+    for (size_t i = 0; i < e.size() && i < capacity; ++i) out[i] = e[i];
+    *out_count = e.size();
+  });
+}
+
+double ibl_roughness_to_exponent(double roughness) {
+  // NaN has no exponent; the core's clamp would pass it through as r = NaN.
+  return std::isnan(roughness) ? roughness : ibl::phong_exponent_for_roughness(roughness);
+}
+
+double ibl_exponent_to_roughness(double exponent) {
+  return std::isnan(exponent) ? exponent : ibl::roughness_for_phong_exponent(exponent);
+}
+
+double ibl_mirror_exponent(void) { return ibl::kMirrorExponent; }
+
 // ---------------------------------------------------------------------------------------
 // Sun shadows and the catcher
 
 void ibl_catcher_settings_init(ibl_catcher_settings* settings) {
   if (settings == nullptr) return;
   const ibl::CatcherSettings d;
-  settings->sun_samples = d.sun_samples;
-  settings->env_samples = d.env_samples;
-  settings->occlusion_distance = d.occlusion_distance;
-  settings->seed = d.seed;
+  catcher_fields(*settings, d, CoreToC{});
 }
 
 ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plane,
@@ -733,14 +794,9 @@ ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plan
     if (point_count == 0) return;
     require(points, fn, "points");
     require(out_rgb, fn, "out_rgb");
-    ibl_catcher_settings c;
-    ibl_catcher_settings_init(&c);
-    if (settings != nullptr) c = *settings;
+    const ibl_catcher_settings c = settings_or_default<ibl_catcher_settings, ibl_catcher_settings_init>(settings);
     ibl::CatcherSettings s;
-    s.sun_samples = c.sun_samples;
-    s.env_samples = c.env_samples;
-    s.occlusion_distance = c.occlusion_distance;
-    s.seed = c.seed;
+    catcher_fields(c, s, CToCore{});
     const ibl::SunAnalysis& a = analysis->analysis;
     // Without a sun the catcher sees only the residual (which is then the whole map).
     const ibl::DiskLight sun = a.has_sun ? a.sun : ibl::DiskLight{};

@@ -2,15 +2,12 @@
 #   addon    its bpy-free modules in plain Python (no Blender)
 #   blender  headless Blender 3.4: install the zip, Analyze / Prefilter / Apply, render and compare
 set(_addon_src ${PROJECT_SOURCE_DIR}/addon)
-if(NOT IBL_ADDON_ZIP)
-  set(IBL_ADDON_ZIP ${CMAKE_BINARY_DIR}/prefiltered_ibl.zip)
-endif()
-if(NOT IBL_BLENDER_DATA_DIR)
-  set(IBL_BLENDER_DATA_DIR /usr/share/blender/datafiles/studiolights/world)
-endif()
+# IBL_ADDON_ZIP comes from addon/CMakeLists.txt, IBL_BLENDER_DATA_DIR from tests/core.
 
+# The lobes' facts come from the native library (lobes.py), so the built one is named.
 add_test(NAME addon_logic
-         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_logic.py ${_addon_src})
+         COMMAND ${CMAKE_COMMAND} -E env IBL_C_LIBRARY=$<TARGET_FILE:ibl_c>
+                 ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_logic.py ${_addon_src})
 set_tests_properties(addon_logic PROPERTIES LABELS "addon" TIMEOUT 60)
 
 set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_addon.py)
@@ -32,13 +29,11 @@ add_test(NAME addon_blender_errors
 set_tests_properties(addon_blender_errors PROPERTIES LABELS "blender" TIMEOUT 120)
 
 # The same bpy-free pipeline with the real native library, still without Blender.
-if(TARGET ibl_c)
-  add_test(NAME addon_pipeline_native
-           COMMAND ${CMAKE_COMMAND} -E env IBL_C_LIBRARY=$<TARGET_FILE:ibl_c>
-                   ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline_native.py ${_addon_src}
-                   ${IBL_BLENDER_DATA_DIR}/sunrise.exr ${CMAKE_CURRENT_BINARY_DIR}/pipeline_native)
-  set_tests_properties(addon_pipeline_native PROPERTIES LABELS "addon" TIMEOUT 120)
-endif()
+add_test(NAME addon_pipeline_native
+         COMMAND ${CMAKE_COMMAND} -E env IBL_C_LIBRARY=$<TARGET_FILE:ibl_c>
+                 ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline_native.py ${_addon_src}
+                 ${IBL_BLENDER_DATA_DIR}/sunrise.exr ${CMAKE_CURRENT_BINARY_DIR}/pipeline_native)
+set_tests_properties(addon_pipeline_native PROPERTIES LABELS "addon" TIMEOUT 120)
 
 # The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
 # window: Blender under Xvfb. Registered only where xvfb-run exists (Debian package xvfb).

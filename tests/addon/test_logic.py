@@ -39,7 +39,7 @@ class LobesTest(unittest.TestCase):
         self.assertEqual(lobes.lobe_for_roughness(0.0), "mirror")
         self.assertEqual(lobes.lobe_for_roughness(0.05), "mirror")
         self.assertEqual(lobes.lobe_for_roughness(0.1), 4096.0)  # 5000 -> cap
-        for n in lobes.EXPONENTS:
+        for n in lobes.exponents():
             self.assertEqual(lobes.lobe_for_roughness(lobes.exponent_to_roughness(n)), n)
 
     def test_scene_set(self):
@@ -290,25 +290,30 @@ class FakeLib:
         return FakeAnalysis(self.sun)
 
     def prefilter_to_files(self, envmap, lobe_list, out_dir, tolerance=0.005, overwrite=False,
-                           progress=None, source_path=None):
-        self.calls.append(("prefilter", list(lobe_list)))
-        maps = []
+                           progress=None, source_path=None, reuse=False):
+        """Stands in for the core's prefilter_into_folder: a lobe already written is reused
+        (the rules themselves are tested in tests/core/prefilter/prefilter_folder_test.cpp)."""
+        self.calls.append(("prefilter", list(lobe_list), reuse, overwrite))
+        infos, entries = [], []
         for i, l in enumerate(lobe_list):
             if progress and not progress(i / len(lobe_list)):
                 raise Cancelled()
             name = lobes.lobe_name(l)
-            with open(os.path.join(out_dir, name + ".exr"), "w") as f:
-                f.write(name)
-            e = {"file": name + ".exr", "lobe": name, "kind": "diffuse" if l == "diffuse" else "phong",
-                 "width": 32, "height": 16, "seconds": 0.1}
+            path = os.path.join(out_dir, name + ".exr")
+            reused = reuse and os.path.isfile(path)
+            if not reused:
+                with open(path, "w") as f:
+                    f.write(name)
+            infos.append({"name": name, "path": path, "reused": reused})
+            e = {"file": name + ".exr", "lobe": name, "kind": "diffuse" if l == "diffuse" else "phong"}
             if l != "diffuse":
                 e["exponent"] = float(l)
-            maps.append(e)
+            entries.append(e)
         m = {"source": {"path": source_path, "hash_fnv1a64": self.file_content_hash(source_path)},
-             "tolerance": tolerance, "maps": maps}
+             "tolerance": tolerance, "maps": entries}
         with open(os.path.join(out_dir, "manifest.json"), "w") as f:
             json.dump(m, f)
-        return maps
+        return infos
 
 
 class PipelineTest(unittest.TestCase):
@@ -344,28 +349,15 @@ class PipelineTest(unittest.TestCase):
     def test_prefilter_reuses(self):
         lib = FakeLib()
         r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, "mirror"])
+        # the mirror is the source map itself; the core is asked to reuse and may replace
+        self.assertEqual(lib.calls[-1], ("prefilter", ["diffuse", 16.0], True, True))
         self.assertEqual(sorted(r["made"]), ["diffuse", "phong_16"])
         self.assertEqual(sorted(r["maps"]), ["diffuse", "phong_16"])
         r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, 256.0])
         self.assertEqual(r["made"], ["phong_256"])
         self.assertEqual(r["reused"], ["diffuse", "phong_16"])
-        self.assertEqual(lib.calls[-1], ("prefilter", [256.0]))
-        m = manifest.read(self.folder)
-        self.assertEqual([e["file"] for e in m["maps"]], ["diffuse.exr", "phong_16.exr", "phong_256.exr"])
-        self.assertEqual([f for f in os.listdir(self.folder) if f.startswith(".")], [])
-        # a deleted file is made again; a changed input invalidates everything
-        os.unlink(os.path.join(self.folder, "phong_16.exr"))
-        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0])
-        self.assertEqual(r["made"], ["phong_16"])
-        with open(self.src, "w") as f:
-            f.write("changed")
-        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0])
-        self.assertEqual(sorted(r["made"]), ["diffuse", "phong_16"])
-        m = manifest.read(self.folder)
-        self.assertEqual(len(m["maps"]), 2)
-        # a tighter tolerance than the manifest's is not satisfied by it
-        r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse"], tolerance=0.001)
-        self.assertEqual(r["made"], ["diffuse"])
+        self.assertEqual(r["maps"]["phong_256"], os.path.join(self.folder, "phong_256.exr"))
+        self.assertEqual(sorted(r["entries"]), ["diffuse", "phong_16", "phong_256"])
 
     def test_prefilter_cancel_leaves_nothing(self):
         job = jobs.Job(lambda p: pipeline.prefilter(FakeLib(), self.src, self.folder, ["diffuse", 4.0],

@@ -31,3 +31,9 @@ add_test(NAME cli_render
                  --scratch ${CMAKE_CURRENT_BINARY_DIR}/render_scratch)
 set_tests_properties(cli_render PROPERTIES LABELS "cli" TIMEOUT 300
                      ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME cli_prefilter
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_prefilter.py
+                 --ibl $<TARGET_FILE:ibl> --scratch ${CMAKE_CURRENT_BINARY_DIR}/prefilter_scratch)
+set_tests_properties(cli_prefilter PROPERTIES LABELS "cli" TIMEOUT 300
+                     ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)

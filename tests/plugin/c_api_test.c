@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
   ibl_analysis* analysis = NULL;
   ibl_prefiltered_set* set = NULL;
   ibl_prefiltered_set* written = NULL;
+  ibl_prefiltered_set* reused = NULL;
+  char name[32];
+  double exps[7];
   ibl_load_settings load;
   ibl_save_settings save;
   ibl_sun_settings sun_settings;
@@ -185,6 +188,22 @@ int main(int argc, char** argv) {
   CHECK(flags[0] == 1 && flags[1] == 1 && flags[2] == 1);
   CHECK(ibl_prefilter_reusable(set_dir, "0000000000000000", lobes, 3, flags) == IBL_OK);
   CHECK(flags[0] == 0 && flags[1] == 0 && flags[2] == 0);
+  /* With reuse, the same call keeps every map: nothing is made, the flags say so. */
+  write.reuse = 1;
+  CHECK(ibl_prefilter_to_files(loaded, lobes, 3, &pre, set_dir, &write, NULL, NULL, &reused) == IBL_OK);
+  for (i = 0; i < 3; ++i) {
+    CHECK(ibl_prefiltered_set_info(reused, i, &pinfo) == IBL_OK && pinfo.reused == 1 && pinfo.width > 0);
+  }
+  ibl_prefiltered_set_free(reused);
+
+  /* The lobes' facts, from the core. */
+  CHECK(ibl_lobe_name(&lobes[1], name, sizeof name) == IBL_OK && strcmp(name, "phong_16") == 0);
+  CHECK(ibl_lobe_name(&lobes[1], name, 4) == IBL_ERROR_BUFFER_TOO_SMALL);
+  CHECK(ibl_default_exponents(NULL, 0, &count) == IBL_OK && count == 7);
+  CHECK(ibl_default_exponents(exps, 7, &count) == IBL_OK && exps[0] == 1.0 && exps[6] == 4096.0);
+  CHECK(fabs(ibl_roughness_to_exponent(0.5) - 7.5) < 1e-12);
+  CHECK(fabs(ibl_exponent_to_roughness(7.5) - 0.5) < 1e-12);
+  CHECK(ibl_mirror_exponent() == 8192.0);
 
   /* The catcher and sun visibility, a unit sphere standing on the ground at the origin. */
   sphere.center[0] = 0;

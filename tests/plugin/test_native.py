@@ -62,6 +62,29 @@ class Base(unittest.TestCase):
                 cls.lib.save_map(sky, cls.sky_path)
 
 
+class TestLobes(Base):
+    """The lobes' facts come from the core, so the addon never restates them."""
+
+    def test_names_are_the_cores(self):
+        self.assertEqual(self.lib.lobe_name("diffuse"), "diffuse")
+        self.assertEqual(self.lib.lobe_name(64), "phong_64")
+        self.assertEqual(self.lib.lobe_name(6.35), "phong_6.35")
+        self.assertEqual(self.lib.lobe_name("mirror"), "mirror")
+        with self.assertRaises(native.IblError):
+            self.lib.lobe_name(-1.0)
+
+    def test_exponents_and_roughness(self):
+        self.assertEqual(self.lib.default_exponents(), (1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0))
+        self.assertAlmostEqual(self.lib.roughness_to_exponent(0.5), 7.5)  # (1/r^4 - 1)/2
+        self.assertEqual(self.lib.roughness_to_exponent(1.0), 0.0)
+        self.assertEqual(self.lib.roughness_to_exponent(2.0), 0.0)        # clamped
+        self.assertTrue(math.isinf(self.lib.roughness_to_exponent(0.0)))
+        self.assertTrue(math.isnan(self.lib.roughness_to_exponent(float("nan"))))
+        for r in (0.05, 0.3, 0.7):
+            self.assertAlmostEqual(self.lib.exponent_to_roughness(self.lib.roughness_to_exponent(r)), r)
+        self.assertEqual(self.lib.mirror_exponent(), 8192.0)
+
+
 class TestLoading(Base):
     def test_version(self):
         lib = self.lib
@@ -103,6 +126,17 @@ class TestLoading(Base):
             self.assertIn(os.environ["IBL_C_LIBRARY"], str(cm.exception))
         finally:
             native.EXPECTED_VERSION_MAJOR = old
+
+    def test_minor_version_too_old(self):
+        # 0.x minor versions change structs: a library older than the module's minimum is refused.
+        old = native.MINIMUM_VERSION_MINOR
+        native.MINIMUM_VERSION_MINOR = ((self.lib.version_number >> 8) & 0xFF) + 1
+        try:
+            with self.assertRaises(native.NativeLibraryError) as cm:
+                native.load()
+            self.assertIn("minor %d or later" % native.MINIMUM_VERSION_MINOR, str(cm.exception))
+        finally:
+            native.MINIMUM_VERSION_MINOR = old
 
     def test_every_function_declared(self):
         names = set()

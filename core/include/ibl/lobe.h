@@ -9,6 +9,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace ibl {
 
@@ -21,8 +22,6 @@ struct Lobe {
   static Lobe phong(double n);  // throws Error(kInvalidArgument) for n < 0 or NaN
   static Lobe mirror();
 
-  // The cos^n exponent of the kernel (1 for diffuse).
-  double cos_power() const { return exponent; }
   // k(t) as above (0 for the mirror).
   double kernel(double t) const;
   // 1 - cos(theta_c) of the smallest cone outside which the kernel's weight is at most
@@ -33,8 +32,28 @@ struct Lobe {
   // angle sqrt(2 / (n + 2)) for large n (1 - cos ~ theta^2 / 2): sets resolutions.
   double angular_radius() const;
 
-  // "diffuse", "phong_64", "phong_6.35", "mirror": the file stem of its map.
+  // "diffuse", "phong_64", "phong_6.35", "mirror": the file stem of its map (printf %g of
+  // the exponent). The addon gets it through the C ABI (ibl_lobe_name).
   std::string name() const;
 };
+
+// The default Phong exponents: powers of 4 from 1 to 4096, each step halving the lobe's
+// angular width (Lobe::angular_radius ~ sqrt(2 / (n + 2))), so a scene with many materials
+// needs only a few maps. `ibl prefilter`'s default chain and the addon's quantisation grid.
+std::vector<double> default_phong_exponents();
+
+// Principled roughness r -> the reflection-vector Phong exponent with the same highlight:
+//   1. GGX width alpha = r^2 (Burley 2012, section 5.4, as Blender's Principled BSDF);
+//   2. the Blinn-Phong exponent n_blinn = 2 / alpha^2 - 2 (Walter et al. 2007, eq. 30);
+//   3. the reflection-vector lobe is about twice as wide as the half-vector lobe, so its
+//      exponent is about a quarter: n = n_blinn / 4.
+// So n = (1 / r^4 - 1) / 2: +inf at r = 0, 0 at r >= 1 (r is clamped to [0, 1]).
+double phong_exponent_for_roughness(double roughness);
+// The inverse: (1 / (2n + 1))^(1/4); 0 for n = +inf, 1 for n <= 0.
+double roughness_for_phong_exponent(double n);
+
+// Above this exponent a material is treated as a mirror (its lobe is narrower than a texel
+// of a 4096-wide map): roughness below roughness_for_phong_exponent(8192) ~ 0.0886.
+constexpr double kMirrorExponent = 8192.0;
 
 }  // namespace ibl

@@ -89,6 +89,16 @@ struct ManifestMap {
   double measured_mean = 0;
   double measured_max = 0;
   double seconds = 0;
+  // Written when the map had them: empty or 0 otherwise.
+  std::string reason;
+  int source_width = 0;
+  int spots = 0;
+  int samples = 0;
+  int sh_bands = 0;
+  double verify_seconds = 0;
+
+  // The AccuracyReport the entry was written from.
+  AccuracyReport report() const;
 };
 
 struct PrefilterManifest {
@@ -113,5 +123,41 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir);
 // callers that also want them to match.
 std::vector<bool> reusable_maps(const std::string& dir, const std::string& source_hash,
                                 const std::vector<Lobe>& lobes);
+
+// "Prefilter this map into this folder, reusing what is already there and valid": the one
+// implementation behind `ibl prefilter`, `ibl render --maps`, the C ABI's
+// ibl_prefilter_to_files() and so the Blender addon.
+//
+// A map in the folder is reused when the folder's manifest.json was made from an input with
+// the same content hash (PrefilterSource::hash), at a tolerance no looser than asked, lists
+// the lobe, and its file exists. The other lobes are prefiltered together (sharing the work,
+// prefilter.h), all before any file is written; then they are written and the manifest is
+// rewritten to list the reused maps and the new ones, by the three rules at the top (no map
+// replaced unless `overwrite`, the old manifest removed before the first map is replaced, the
+// new one written last). The manifest of a folder made from this same input is rewritten
+// without `overwrite`: it only gains entries.
+struct PrefilterFolderOptions {
+  bool reuse = true;        // keep valid maps already in the folder (above); off: make them all
+  bool read_reused = true;  // read the reused maps' pixels back into the result
+  bool overwrite = false;   // replace map files that are not reused
+  PixelType pixel_type = PixelType::kFloat;
+};
+
+struct PrefilterFolderResult {
+  std::vector<PrefilteredMap> maps;  // one per lobe, in the order asked; a reused map's report
+                                     // is the manifest's, its pixels empty unless read_reused
+  std::vector<std::string> paths;    // the map files, in the same order
+  std::vector<bool> reused;          // per lobe
+  std::size_t made_count() const;
+};
+
+// Throws Error: kInvalidArgument (no lobes, a lobe twice), kFileExists (a map to be made is
+// there and not `overwrite`; nothing is written then), kWriteFailed, kCancelled, and the
+// errors of prefilter().
+PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector<Lobe>& lobes,
+                                            const PrefilterSettings& settings,
+                                            const std::string& dir, const PrefilterSource& source,
+                                            const PrefilterFolderOptions& options = {},
+                                            const ProgressFn& progress = {});
 
 }  // namespace ibl

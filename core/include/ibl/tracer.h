@@ -59,6 +59,8 @@ struct Lighting {
 
   // The Phong map of exponent n, or nullptr.
   const EnvMap* phong_map(double n) const;
+  // Takes prefiltered maps of the residual (from prefilter() or prefilter_into_folder()).
+  void add_maps(std::vector<PrefilteredMap> maps);
 };
 
 struct LightingOptions {
@@ -68,9 +70,19 @@ struct LightingOptions {
   double spot_ratio = 64.0;        // PrefilterSettings::spot_ratio for the residual (tracer.cpp)
 };
 
-// Splits the sun off `input` (if the scene asks and one is found), then prefilters the
-// residual for the lobes the scene's objects use: diffuse if any material has mix < 1, and
-// one Phong map per distinct finite exponent with mix > 0. Cancellable; throws Error.
+// The lobes the scene's objects use, in this order: diffuse if any material has mix < 1, and
+// one Phong map per distinct finite exponent with mix > 0.
+std::vector<Lobe> scene_lobes(const Scene& scene);
+
+// The prefilter settings for the residual.
+PrefilterSettings lighting_prefilter_settings(const LightingOptions& options);
+
+// Splits the sun off `input` if the scene asks and one is found: the background, the residual
+// and the sun, without prefiltered maps. Cancellable; throws Error.
+Lighting split_lighting(EnvMap input, const Scene& scene, const ProgressFn& progress = {});
+
+// split_lighting(), then prefilter() of the residual for scene_lobes() with
+// lighting_prefilter_settings(). Cancellable; throws Error.
 Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOptions& options = {},
                           const ProgressFn& progress = {});
 

@@ -1,5 +1,6 @@
 #include "ibl/lobe.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -36,6 +37,20 @@ double Lobe::angular_radius() const {
   if (kind == Kind::kMirror) return 0.0;
   const double mean_one_minus_cos = 1.0 / (exponent + 2.0);
   return std::acos(1.0 - mean_one_minus_cos);
+}
+
+std::vector<double> default_phong_exponents() { return {1, 4, 16, 64, 256, 1024, 4096}; }
+
+double phong_exponent_for_roughness(double roughness) {
+  const double r = std::clamp(roughness, 0.0, 1.0);
+  if (r == 0.0) return std::numeric_limits<double>::infinity();
+  return std::max(0.0, (1.0 / (r * r * r * r) - 1.0) / 2.0);
+}
+
+double roughness_for_phong_exponent(double n) {
+  if (std::isinf(n) && n > 0) return 0.0;
+  if (!(n > 0)) return 1.0;
+  return std::pow(1.0 / (2.0 * n + 1.0), 0.25);
 }
 
 std::string Lobe::name() const {

@@ -43,7 +43,7 @@ Method parse_method(const std::string& name) {
 
 std::vector<Lobe> default_chain() {
   std::vector<Lobe> chain{Lobe::diffuse()};
-  for (double n : {1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0}) chain.push_back(Lobe::phong(n));
+  for (double n : default_phong_exponents()) chain.push_back(Lobe::phong(n));
   chain.push_back(Lobe::mirror());
   return chain;
 }

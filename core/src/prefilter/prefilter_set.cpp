@@ -1,10 +1,6 @@
 #include "ibl/prefilter_set.h"
 
-#include <unistd.h>
-
-#include <atomic>
-#include <cerrno>
-#include <cstring>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -171,6 +167,53 @@ std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
   return manifest.dump(2) + "\n";
 }
 
+namespace {
+
+// Writes the maps with write[i] set (the others are already in place) and then the manifest
+// listing all of them (rules 2 and 3 of the header). `replace_manifest`: an old manifest may be
+// replaced even without options.overwrite (it describes this same input).
+std::vector<std::string> write_set(const std::string& dir, const std::vector<PrefilteredMap>& maps,
+                                   const std::vector<bool>& write, const PrefilterSource& source,
+                                   Convention convention, const PrefilterSetOptions& options,
+                                   bool replace_manifest) {
+  std::vector<std::string> files;
+  for (const PrefilteredMap& m : maps) files.push_back(prefilter_map_path(dir, m.lobe));
+  // Made before any file is touched, so a failure here changes nothing on disk.
+  const std::string text = prefilter_manifest_text(maps, files, source, convention, options);
+  const std::string manifest_path = prefilter_manifest_path(dir);
+  const bool replace = options.overwrite || replace_manifest;
+  if (replace) {
+    // Rule 3: from here until the new manifest is in place, the folder has no manifest.
+    std::error_code ec;
+    fs::remove(manifest_path, ec);
+    if (ec) {
+      throw Error(ErrorCode::kWriteFailed,
+                  "cannot remove the old " + quoted(manifest_path) + ": " + ec.message());
+    }
+  }
+  SaveOptions save;
+  save.overwrite = options.overwrite;
+  save.pixel_type = options.pixel_type;
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    if (write[i]) save_envmap(files[i], maps[i].map, save);
+  }
+  write_file_atomically(manifest_path, text, replace);
+  return files;
+}
+
+// The manifest of `dir` if it was made from `hash` at a tolerance no looser than `tolerance`.
+bool matching_manifest(const std::string& dir, const std::string& hash, double tolerance,
+                       PrefilterManifest* out) {
+  try {
+    *out = read_prefilter_manifest(dir);
+  } catch (const Error&) {
+    return false;  // none, unreadable or corrupt: nothing to reuse, the maps are made again
+  }
+  return !hash.empty() && out->source.hash == hash && out->tolerance <= tolerance * (1 + 1e-9);
+}
+
+}  // namespace
+
 std::vector<std::string> write_prefilter_set(const std::string& dir,
                                              const std::vector<PrefilteredMap>& maps,
                                              const PrefilterSource& source,
@@ -184,27 +227,115 @@ std::vector<std::string> write_prefilter_set(const std::string& dir,
     lobes.push_back(m.lobe);
   }
   check_prefilter_outputs(dir, lobes, options.overwrite);
+  return write_set(dir, maps, std::vector<bool>(maps.size(), true), source, convention, options,
+                   false);
+}
 
-  std::vector<std::string> files;
-  for (const Lobe& l : lobes) files.push_back(prefilter_map_path(dir, l));
-  // Made before any file is touched, so a failure here changes nothing on disk.
-  const std::string text = prefilter_manifest_text(maps, files, source, convention, options);
-  const std::string manifest_path = prefilter_manifest_path(dir);
-  if (options.overwrite) {
-    // Rule 3: from here until the new manifest is in place, the folder has no manifest.
-    std::error_code ec;
-    fs::remove(manifest_path, ec);
-    if (ec) {
-      throw Error(ErrorCode::kWriteFailed,
-                  "cannot remove the old " + quoted(manifest_path) + ": " + ec.message());
+std::size_t PrefilterFolderResult::made_count() const {
+  std::size_t n = 0;
+  for (bool r : reused) n += r ? 0 : 1;
+  return n;
+}
+
+PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector<Lobe>& lobes,
+                                            const PrefilterSettings& settings,
+                                            const std::string& dir, const PrefilterSource& source,
+                                            const PrefilterFolderOptions& options,
+                                            const ProgressFn& progress) {
+  // Validates the lobes and creates the folder; with overwrite it refuses nothing.
+  check_prefilter_outputs(dir, lobes, true);
+  PrefilterFolderResult out;
+  out.maps.resize(lobes.size());
+  out.reused.assign(lobes.size(), false);
+  PrefilterManifest old;
+  const bool matched = options.reuse && matching_manifest(dir, source.hash, settings.tolerance, &old);
+  std::vector<Lobe> missing;
+  for (std::size_t i = 0; i < lobes.size(); ++i) {
+    out.maps[i].lobe = lobes[i];
+    for (const ManifestMap& mm : old.maps) {
+      std::error_code ec;
+      if (matched && same_lobe(mm.lobe, lobes[i]) && fs::is_regular_file(mm.path, ec) &&
+          mm.file == fs::path(prefilter_map_path(dir, lobes[i])).filename().string()) {
+        out.reused[i] = true;
+        out.maps[i].report = mm.report();
+        break;
+      }
+    }
+    if (!out.reused[i]) missing.push_back(lobes[i]);
+  }
+  // Rule 1, before any work: a map to be made must not replace a file unless asked, and a
+  // manifest that is not this input's is not ours to replace either.
+  if (!options.overwrite) {
+    std::vector<std::string> taken;
+    for (const Lobe& l : missing) taken.push_back(prefilter_map_path(dir, l));
+    if (!matched) taken.push_back(prefilter_manifest_path(dir));
+    for (const std::string& f : taken) {
+      std::error_code ec;
+      if (fs::exists(f, ec)) {
+        throw Error(ErrorCode::kFileExists, quoted(f) + " already exists; not replacing it");
+      }
     }
   }
-  SaveOptions save;
-  save.overwrite = options.overwrite;
-  save.pixel_type = options.pixel_type;
-  for (std::size_t i = 0; i < maps.size(); ++i) save_envmap(files[i], maps[i].map, save);
-  write_file_atomically(manifest_path, text, options.overwrite);
-  return files;
+  if (!missing.empty()) {
+    std::vector<PrefilteredMap> made = prefilter(map, missing, settings, progress);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      if (!out.reused[i]) out.maps[i] = std::move(made[k++]);
+    }
+    PrefilterSetOptions set;
+    set.overwrite = options.overwrite;
+    set.pixel_type = options.pixel_type;
+    set.tolerance = settings.tolerance;
+    set.method_requested = method_name(settings.method);
+    // The manifest lists the new maps, the reused ones and, from a manifest of this same
+    // input, the maps of other lobes that are still there (a later call may want them).
+    std::vector<PrefilteredMap> listed = out.maps;
+    std::vector<bool> write(lobes.size());
+    for (std::size_t i = 0; i < lobes.size(); ++i) write[i] = !out.reused[i];
+    for (const ManifestMap& mm : old.maps) {
+      std::error_code ec;
+      const bool asked = std::any_of(lobes.begin(), lobes.end(), [&](const Lobe& l) { return same_lobe(l, mm.lobe); });
+      if (!matched || asked || !fs::is_regular_file(mm.path, ec) ||
+          mm.file != fs::path(prefilter_map_path(dir, mm.lobe)).filename().string()) {
+        continue;
+      }
+      listed.push_back({mm.lobe, EnvMap(), mm.report()});
+      write.push_back(false);
+    }
+    write_set(dir, listed, write, source, map.convention(), set, matched);
+    for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
+  } else {
+    for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
+    if (progress && !progress(1.0)) throw Error(ErrorCode::kCancelled, "prefilter cancelled");
+  }
+  if (options.read_reused) {
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      if (out.reused[i]) out.maps[i].map = load_envmap(out.paths[i]).map;
+    }
+  }
+  return out;
+}
+
+AccuracyReport ManifestMap::report() const {
+  AccuracyReport r;
+  r.method = parse_method(method);
+  r.detail = detail;
+  r.reason = reason;
+  r.width = width;
+  r.height = height;
+  r.source_width = source_width;
+  r.sh_bands = sh_bands;
+  r.samples = samples;
+  r.spots = spots;
+  r.peak = peak_luminance;
+  r.expected_error = expected_max_error;
+  r.verified = verified;
+  r.probes = probes;
+  r.measured_mean = measured_mean;
+  r.measured_max = measured_max;
+  r.seconds = seconds;
+  r.verify_seconds = verify_seconds;
+  return r;
 }
 
 PrefilterManifest read_prefilter_manifest(const std::string& dir) {
@@ -248,6 +379,11 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
     mm.width = int_field(e, "width", path);
     mm.height = int_field(e, "height", path);
     mm.method = string_field(e, "method", path);
+    try {
+      parse_method(mm.method);
+    } catch (const Error&) {
+      corrupt(path, "unknown method '" + mm.method + "'");
+    }
     mm.detail = string_field(e, "detail", path);
     mm.peak_luminance = number_field(e, "peak_luminance", path);
     mm.expected_max_error = number_field(e, "expected_max_error", path);
@@ -258,7 +394,14 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
       mm.probes = int_field(*measured, "probes", path);
       mm.measured_mean = number_field(*measured, "mean_error", path);
       mm.measured_max = number_field(*measured, "max_error", path);
+      mm.verify_seconds = number_field(*measured, "seconds", path);
     }
+    // Written only when the map has them.
+    if (e.contains("reason")) mm.reason = string_field(e, "reason", path);
+    if (e.contains("source_width")) mm.source_width = int_field(e, "source_width", path);
+    if (e.contains("spots")) mm.spots = int_field(e, "spots", path);
+    if (e.contains("samples")) mm.samples = int_field(e, "samples", path);
+    if (e.contains("sh_bands")) mm.sh_bands = int_field(e, "sh_bands", path);
     m.maps.push_back(std::move(mm));
   }
   return m;

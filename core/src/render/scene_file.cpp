@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/display.h"
+#include "render/display.h"
 #include "ibl/error.h"
 #include "render/mandelbulb.h"
 #include "render/mesh.h"

@@ -8,7 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "io/display.h"
+#include "render/display.h"
 #include "ibl/error.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -24,20 +24,43 @@ const EnvMap* Lighting::phong_map(double n) const {
   return nullptr;
 }
 
-Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOptions& options,
-                          const ProgressFn& progress) {
-  const auto start = std::chrono::steady_clock::now();
+void Lighting::add_maps(std::vector<PrefilteredMap> maps) {
+  for (PrefilteredMap& pm : maps) {
+    reports.push_back(pm.report);
+    report_names.push_back(pm.lobe.name());
+    if (pm.lobe.kind == Lobe::Kind::kDiffuse) {
+      diffuse = std::move(pm.map);
+    } else {
+      phong.emplace_back(pm.lobe.exponent, std::move(pm.map));
+    }
+  }
+}
+
+std::vector<Lobe> scene_lobes(const Scene& scene) {
+  std::vector<Lobe> lobes;
+  if (scene_needs_diffuse(scene)) lobes.push_back(Lobe::diffuse());
+  for (double n : scene_exponents(scene)) lobes.push_back(Lobe::phong(n));
+  return lobes;
+}
+
+PrefilterSettings lighting_prefilter_settings(const LightingOptions& options) {
+  PrefilterSettings ps;
+  ps.method = options.method;
+  ps.tolerance = options.tolerance;
+  ps.verify = options.verify;
+  // Spots 64x the mean, not 16x: with the sun split off, the mean falls and a 16x threshold
+  // marks ~2000 sky texels of sunrise.exr as spots (2 s for its four maps); at 64x the eight
+  // blender-data residuals need 0-908 spots, 0.04-1.9 s, with every measured error <= 0.19%
+  // of the peak (tolerance 0.5%).
+  ps.spot_ratio = options.spot_ratio;
+  return ps;
+}
+
+Lighting split_lighting(EnvMap input, const Scene& scene, const ProgressFn& progress) {
   if (input.empty()) throw Error(ErrorCode::kInvalidArgument, "prepare_lighting: empty map");
   Lighting out;
-  const std::vector<double> exponents = scene_exponents(scene);
-  const bool diffuse = scene_needs_diffuse(scene);
-  // Progress: the sun analysis is quick next to the prefilter; give it a tenth.
-  auto part = [&](double lo, double hi) -> ProgressFn {
-    if (!progress) return {};
-    return [&progress, lo, hi](double f) { return progress(lo + (hi - lo) * f); };
-  };
   if (scene.environment.split_sun) {
-    SunAnalysis a = analyze_sun(input, SunSettings{}, part(0.0, 0.1));
+    SunAnalysis a = analyze_sun(input, SunSettings{}, progress);
     out.sun_reason = a.reason;
     if (a.has_sun) {
       out.has_sun = true;
@@ -47,30 +70,21 @@ Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOption
   }
   if (!out.has_sun) out.residual = input;
   out.background = std::move(input);
+  return out;
+}
 
-  std::vector<Lobe> lobes;
-  if (diffuse) lobes.push_back(Lobe::diffuse());
-  for (double n : exponents) lobes.push_back(Lobe::phong(n));
+Lighting prepare_lighting(EnvMap input, const Scene& scene, const LightingOptions& options,
+                          const ProgressFn& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  // Progress: the sun analysis is quick next to the prefilter; give it a tenth.
+  auto part = [&](double lo, double hi) -> ProgressFn {
+    if (!progress) return {};
+    return [&progress, lo, hi](double f) { return progress(lo + (hi - lo) * f); };
+  };
+  Lighting out = split_lighting(std::move(input), scene, part(0.0, 0.1));
+  const std::vector<Lobe> lobes = scene_lobes(scene);
   if (!lobes.empty()) {
-    PrefilterSettings ps;
-    ps.method = options.method;
-    ps.tolerance = options.tolerance;
-    ps.verify = options.verify;
-    // Spots 64x the mean, not 16x: with the sun split off, the mean falls and a 16x threshold
-    // marks ~2000 sky texels of sunrise.exr as spots (2 s for its four maps); at 64x the eight
-    // blender-data residuals need 0-908 spots, 0.04-1.9 s, with every measured error <= 0.19%
-    // of the peak (tolerance 0.5%).
-    ps.spot_ratio = options.spot_ratio;
-    std::vector<PrefilteredMap> maps = prefilter(out.residual, lobes, ps, part(0.1, 1.0));
-    for (PrefilteredMap& pm : maps) {
-      out.reports.push_back(pm.report);
-      out.report_names.push_back(pm.lobe.name());
-      if (pm.lobe.kind == Lobe::Kind::kDiffuse) {
-        out.diffuse = std::move(pm.map);
-      } else {
-        out.phong.emplace_back(pm.lobe.exponent, std::move(pm.map));
-      }
-    }
+    out.add_maps(prefilter(out.residual, lobes, lighting_prefilter_settings(options), part(0.1, 1.0)));
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

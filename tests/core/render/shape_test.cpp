@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/display.h"
+#include "render/display.h"
 #include "ibl/error.h"
 #include "render/mandelbulb.h"
 

@@ -1,4 +1,4 @@
-#include "io/display.h"
+#include "render/display.h"
 
 #include <cmath>
 #include <cstring>

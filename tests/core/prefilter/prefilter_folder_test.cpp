@@ -1,0 +1,151 @@
+// prefilter_into_folder: what is reused (same input hash, tolerance no looser, file there),
+// what is made, what is refused, and that reused maps are the very pixels written before.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ibl/content_hash.h"
+#include "ibl/error.h"
+#include "ibl/image_io.h"
+#include "ibl/prefilter_set.h"
+#include "ibl/sky.h"
+
+namespace fs = std::filesystem;
+
+namespace ibl {
+namespace {
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path p = fs::path(IBL_TEST_OUTPUT_DIR) / "prefilter_folder" / name;
+  fs::remove_all(p);
+  return p.string();
+}
+
+ErrorCode code_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.code();
+  }
+  return ErrorCode::kOk;
+}
+
+struct Fixture {
+  EnvMap sky = make_sky(64, 32);
+  PrefilterSource source;
+  PrefilterSettings settings;
+  int calls = 0;  // progress callbacks seen: 0 when nothing was made
+  Fixture() {
+    source.path = "builtin:sky";
+    source.hash = map_content_hash(sky);
+    source.width = sky.width();
+    source.height = sky.height();
+    settings.method = Method::kExact;
+    settings.width = 32;
+    settings.probes = 16;
+    settings.tolerance = 0.01;
+  }
+  PrefilterFolderResult run(const std::string& dir, const std::vector<Lobe>& lobes,
+                            const PrefilterFolderOptions& o = {}) {
+    calls = 0;
+    return prefilter_into_folder(sky, lobes, settings, dir, source, o, [this](double f) {
+      if (f < 1.0) ++calls;
+      return true;
+    });
+  }
+};
+
+TEST(PrefilterFolder, ReusesWhatIsValidAndMakesTheRest) {
+  Fixture fx;
+  const std::string dir = fresh_dir("reuse");
+  const PrefilterFolderResult first = fx.run(dir, {Lobe::diffuse(), Lobe::phong(16)});
+  EXPECT_EQ(first.reused, (std::vector<bool>{false, false}));
+  EXPECT_EQ(first.made_count(), 2u);
+  EXPECT_GT(fx.calls, 0);
+
+  // Asked again with one more lobe: the two are reused, bit for bit, and only Phong 64 made.
+  const PrefilterFolderResult second = fx.run(dir, {Lobe::diffuse(), Lobe::phong(16), Lobe::phong(64)});
+  EXPECT_EQ(second.reused, (std::vector<bool>{true, true, false}));
+  ASSERT_EQ(second.maps.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    const EnvMap& a = first.maps[i].map;
+    const EnvMap& b = second.maps[i].map;
+    ASSERT_EQ(a.width(), b.width());
+    for (std::size_t k = 0; k < 3 * a.texel_count(); ++k) ASSERT_EQ(a.data()[k], b.data()[k]);
+    EXPECT_EQ(second.maps[i].report.measured_max, first.maps[i].report.measured_max);
+    EXPECT_EQ(second.maps[i].report.method, Method::kExact);
+  }
+  const PrefilterManifest m = read_prefilter_manifest(dir);
+  ASSERT_EQ(m.maps.size(), 3u);
+
+  // Asked for one lobe only: nothing is made, and the manifest keeps listing the other two.
+  const PrefilterFolderResult third = fx.run(dir, {Lobe::phong(64)});
+  EXPECT_EQ(third.reused, std::vector<bool>{true});
+  EXPECT_EQ(fx.calls, 0);
+  EXPECT_EQ(read_prefilter_manifest(dir).maps.size(), 3u);
+}
+
+TEST(PrefilterFolder, ATighterToleranceOrAnotherInputIsNotReused) {
+  Fixture fx;
+  const std::string dir = fresh_dir("invalid");
+  fx.run(dir, {Lobe::diffuse()});
+  fx.settings.tolerance = 0.001;  // tighter than the manifest's 0.01
+  PrefilterFolderOptions o;
+  o.overwrite = true;
+  EXPECT_EQ(fx.run(dir, {Lobe::diffuse()}, o).reused, std::vector<bool>{false});
+  fx.settings.tolerance = 0.05;   // looser: the 0.001 maps are good enough
+  EXPECT_EQ(fx.run(dir, {Lobe::diffuse()}, o).reused, std::vector<bool>{true});
+  fx.source.hash = "0123456789abcdef";  // another input
+  EXPECT_EQ(fx.run(dir, {Lobe::diffuse()}, o).reused, std::vector<bool>{false});
+  EXPECT_EQ(read_prefilter_manifest(dir).source.hash, "0123456789abcdef");
+}
+
+TEST(PrefilterFolder, AMissingFileIsMadeAgain) {
+  Fixture fx;
+  const std::string dir = fresh_dir("missing");
+  fx.run(dir, {Lobe::diffuse(), Lobe::phong(4)});
+  fs::remove(prefilter_map_path(dir, Lobe::phong(4)));
+  const PrefilterFolderResult r = fx.run(dir, {Lobe::diffuse(), Lobe::phong(4)});
+  EXPECT_EQ(r.reused, (std::vector<bool>{true, false}));
+  EXPECT_TRUE(fs::is_regular_file(prefilter_map_path(dir, Lobe::phong(4))));
+}
+
+TEST(PrefilterFolder, RefusesToReplaceWhatItDoesNotReuse) {
+  Fixture fx;
+  const std::string dir = fresh_dir("refuse");
+  fx.run(dir, {Lobe::diffuse()});
+  fx.source.hash = "0123456789abcdef";
+  // Another input's maps and manifest are the user's: refused, and nothing changed on disk.
+  const std::uintmax_t before = fs::file_size(prefilter_manifest_path(dir));
+  EXPECT_EQ(code_of([&] { fx.run(dir, {Lobe::diffuse()}); }), ErrorCode::kFileExists);
+  EXPECT_EQ(fx.calls, 0);
+  EXPECT_EQ(fs::file_size(prefilter_manifest_path(dir)), before);
+  // Without reuse, even this input's own maps are refused unless overwrite.
+  fx.source.hash = map_content_hash(fx.sky);
+  PrefilterFolderOptions no_reuse;
+  no_reuse.reuse = false;
+  EXPECT_EQ(code_of([&] { fx.run(dir, {Lobe::diffuse()}, no_reuse); }), ErrorCode::kFileExists);
+  no_reuse.overwrite = true;
+  EXPECT_EQ(fx.run(dir, {Lobe::diffuse()}, no_reuse).reused, std::vector<bool>{false});
+  // A lobe twice or none: refused.
+  EXPECT_EQ(code_of([&] { fx.run(dir, {}); }), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(code_of([&] { fx.run(dir, {Lobe::phong(4), Lobe::phong(4)}); }), ErrorCode::kInvalidArgument);
+}
+
+TEST(PrefilterFolder, ACorruptManifestMeansMakeAgainNotAnError) {
+  Fixture fx;
+  const std::string dir = fresh_dir("corrupt");
+  fx.run(dir, {Lobe::diffuse()});
+  { std::ofstream(prefilter_manifest_path(dir), std::ios::trunc) << "{ not json"; }
+  PrefilterFolderOptions o;
+  o.overwrite = true;
+  EXPECT_EQ(fx.run(dir, {Lobe::diffuse()}, o).reused, std::vector<bool>{false});
+  EXPECT_NO_THROW(read_prefilter_manifest(dir));
+}
+
+}  // namespace
+}  // namespace ibl
