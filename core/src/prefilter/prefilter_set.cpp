@@ -33,6 +33,14 @@ bool same_lobe(const Lobe& a, const Lobe& b) {
   return a.kind != Lobe::Kind::kPhong || a.exponent == b.exponent;
 }
 
+// A manifest entry that can stand for `lobe`'s map in `dir`: the same lobe, its file there
+// under the name the writer gives it (so a hand-edited manifest cannot point elsewhere).
+bool entry_usable(const ManifestMap& mm, const std::string& dir, const Lobe& lobe) {
+  std::error_code ec;
+  return same_lobe(mm.lobe, lobe) && fs::is_regular_file(mm.path, ec) &&
+         mm.file == fs::path(prefilter_map_path(dir, lobe)).filename().string();
+}
+
 nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file) {
   const AccuracyReport& r = pm.report;
   nlohmann::json j;
@@ -253,9 +261,7 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
   for (std::size_t i = 0; i < lobes.size(); ++i) {
     out.maps[i].lobe = lobes[i];
     for (const ManifestMap& mm : old.maps) {
-      std::error_code ec;
-      if (matched && same_lobe(mm.lobe, lobes[i]) && fs::is_regular_file(mm.path, ec) &&
-          mm.file == fs::path(prefilter_map_path(dir, lobes[i])).filename().string()) {
+      if (matched && entry_usable(mm, dir, lobes[i])) {
         out.reused[i] = true;
         out.maps[i].report = mm.report();
         break;
@@ -293,12 +299,8 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
     std::vector<bool> write(lobes.size());
     for (std::size_t i = 0; i < lobes.size(); ++i) write[i] = !out.reused[i];
     for (const ManifestMap& mm : old.maps) {
-      std::error_code ec;
       const bool asked = std::any_of(lobes.begin(), lobes.end(), [&](const Lobe& l) { return same_lobe(l, mm.lobe); });
-      if (!matched || asked || !fs::is_regular_file(mm.path, ec) ||
-          mm.file != fs::path(prefilter_map_path(dir, mm.lobe)).filename().string()) {
-        continue;
-      }
+      if (!matched || asked || !entry_usable(mm, dir, mm.lobe)) continue;
       listed.push_back({mm.lobe, EnvMap(), mm.report()});
       write.push_back(false);
     }
@@ -419,8 +421,7 @@ std::vector<bool> reusable_maps(const std::string& dir, const std::string& sourc
   if (source_hash.empty() || m.source.hash != source_hash) return out;
   for (std::size_t i = 0; i < lobes.size(); ++i) {
     for (const ManifestMap& mm : m.maps) {
-      std::error_code ec;
-      if (same_lobe(mm.lobe, lobes[i]) && fs::is_regular_file(mm.path, ec)) {
+      if (entry_usable(mm, dir, lobes[i])) {
         out[i] = true;
         break;
       }
