@@ -3,6 +3,9 @@
 import os
 import subprocess
 
+import numpy as np
+import OpenImageIO as oiio
+
 # What AddressSanitizer, LeakSanitizer and UBSan print: with their default exit code (1) a
 # report would otherwise pass for a clean "exit 1 with a message".
 SANITIZER_MARKS = ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:",
@@ -51,3 +54,17 @@ def run_ibl(ibl, args, timeout=120, env=None):
                 problem = f"sanitizer report ({mark})"
                 break
     return p.returncode, p.stdout, p.stderr, problem
+
+
+def read_image(path):
+    """(spec, pixels) of an image file: pixels as float64, height x width x channels, row 0 at
+    the top. Raises RuntimeError naming the file when it cannot be read."""
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise RuntimeError(f"{path}: {oiio.geterror()}")
+    spec = inp.spec()
+    pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
+    inp.close()
+    if pixels is None:
+        raise RuntimeError(f"{path}: cannot read pixels")
+    return spec, np.asarray(pixels, dtype=np.float64).reshape(spec.height, spec.width, spec.nchannels)

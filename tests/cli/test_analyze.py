@@ -17,24 +17,15 @@ import sys
 from collections import deque
 
 import numpy as np
-import OpenImageIO as oiio
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-from cli_util import Failures, run_ibl  # noqa: E402
+from cli_util import Failures, read_image, run_ibl  # noqa: E402
 
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
 def read_rgb(path):
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"{path}: {oiio.geterror()}")
-    spec = inp.spec()
-    pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
-    inp.close()
-    if pixels is None:
-        raise RuntimeError(f"{path}: cannot read pixels")
-    px = np.asarray(pixels, dtype=np.float64).reshape(spec.height, spec.width, spec.nchannels)
+    spec, px = read_image(path)
     rgb = px[..., :3] if spec.nchannels >= 3 else np.repeat(px[..., :1], 3, axis=2)
     return np.maximum(rgb, 0.0)  # as the loader does: negative values clamped to 0
 

@@ -15,24 +15,15 @@ import sys
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
 import numpy as np
-import OpenImageIO as oiio
 
-from cli_util import Failures, run_ibl
+from cli_util import Failures, read_image, run_ibl
 
 MAPS = ["city", "courtyard", "forest", "interior", "night", "studio", "sunrise", "sunset"]
 
 
 def read_rgb(path):
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"{path}: {oiio.geterror()}")
-    spec = inp.spec()
-    pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
-    inp.close()
-    if pixels is None:
-        raise RuntimeError(f"{path}: cannot read pixels")
-    pixels = np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)
-    return spec, pixels
+    spec, pixels = read_image(path)
+    return spec, pixels.astype(np.float32)
 
 
 def reference(path):

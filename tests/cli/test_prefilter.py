@@ -17,17 +17,11 @@ import numpy as np
 import OpenImageIO as oiio
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-from cli_util import Failures, run_ibl  # noqa: E402
+from cli_util import Failures, read_image, run_ibl  # noqa: E402
 
 
 def read(path):
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"{path}: {oiio.geterror()}")
-    spec = inp.spec()
-    px = inp.read_image(0, 0, 0, spec.nchannels, "float")
-    inp.close()
-    return np.asarray(px, dtype=np.float64).reshape(spec.height, spec.width, spec.nchannels)
+    return read_image(path)[1]
 
 
 def write_half_sky(path, width=128):
