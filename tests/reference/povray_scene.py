@@ -21,32 +21,9 @@ import time
 import numpy as np
 import OpenImageIO as oiio
 
-LUMA = np.array([0.2126, 0.7152, 0.0722])
-
-
-def require_program(name):
-    """Fail loudly (never skip) when a reference renderer is missing."""
-    path = shutil.which(name)
-    if path is None:
-        sys.stderr.write(f"FAIL: `{name}` is not on PATH; this reference test needs it (CI installs it).\n")
-        sys.exit(2)
-    return path
-
-
-def read_exr(path):
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"cannot read {path}: {oiio.geterror()}")
-    px = inp.read_image("float")
-    inp.close()
-    if px is None or px.ndim != 3 or px.shape[2] < 3:
-        raise RuntimeError(f"{path}: unexpected pixel layout")
-    return np.asarray(px[:, :, :3], dtype=np.float64)
-
-
-def luminance(img):
-    return img @ LUMA
-
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from reference_util import LUMA, luminance, require_program  # noqa: E402,F401 (used by callers)
+from reference_util import read_rgb as read_exr  # noqa: E402
 
 def file_hash(path):
     h = hashlib.sha256()

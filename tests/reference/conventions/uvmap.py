@@ -16,6 +16,9 @@ import sys
 import numpy as np
 import OpenImageIO as oiio
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from reference_util import read_centre_pixel, require_program  # noqa: E402,F401 (used by callers)
+
 WIDTH = 64
 HEIGHT = 32
 MARKER_B = 0.25
@@ -63,16 +66,6 @@ def parse_args(description):
     return p.parse_args()
 
 
-def require_program(name):
-    """Fail loudly (never skip) when a reference renderer is missing."""
-    path = shutil.which(name)
-    if path is None:
-        sys.stderr.write(
-            f"FAIL: `{name}` is not on PATH; this reference test needs it (CI installs it).\n")
-        sys.exit(2)
-    return path
-
-
 def write_uv_map(path, width=WIDTH, height=HEIGHT):
     xs = (np.arange(width, dtype=np.float64) + 0.5) / width
     ys = (np.arange(height, dtype=np.float64) + 0.5) / height
@@ -88,19 +81,6 @@ def write_uv_map(path, width=WIDTH, height=HEIGHT):
     if not out.open(path, spec) or not out.write_image(img):
         raise RuntimeError(f"cannot write {path}: {out.geterror()}")
     out.close()
-
-
-def read_centre_pixel(path):
-    """(R, G, B) of the centre pixel of an image (odd sizes have an exact centre)."""
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"cannot read {path}: {oiio.geterror()}")
-    pixels = inp.read_image("float")
-    inp.close()
-    if pixels is None or pixels.ndim != 3 or pixels.shape[2] < 3:
-        raise RuntimeError(f"{path}: unexpected pixel layout")
-    h, w = pixels.shape[:2]
-    return tuple(float(c) for c in pixels[h // 2, w // 2, :3])
 
 
 def start_lookups(ibl, map_path, directions, convention):

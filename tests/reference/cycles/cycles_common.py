@@ -18,28 +18,11 @@ import time
 import numpy as np
 import OpenImageIO as oiio
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from reference_util import LUMA, luminance, require_program  # noqa: E402,F401 (used by callers)
+from reference_util import read_channels as read_exr  # noqa: E402
+
 MAPS_DIR = "/usr/share/blender/datafiles/studiolights/world"
-LUMA = np.array([0.2126, 0.7152, 0.0722])
-
-
-def require_program(name):
-    """Fail loudly (never skip) when a reference renderer is missing."""
-    path = shutil.which(name)
-    if path is None:
-        sys.stderr.write(f"FAIL: `{name}` is not on PATH; this reference test needs it (CI installs it).\n")
-        sys.exit(2)
-    return path
-
-
-def read_exr(path):
-    """{channel name: 2D float array}, row 0 at the top."""
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise RuntimeError(f"cannot open {path}: {oiio.geterror()}")
-    spec = inp.spec()
-    px = inp.read_image(format=oiio.FLOAT).reshape(spec.height, spec.width, spec.nchannels)
-    inp.close()
-    return {n: px[:, :, i].astype(np.float64) for i, n in enumerate(spec.channelnames)}
 
 
 def rgb_of(channels, layer=None):
@@ -52,10 +35,6 @@ def rgb_of(channels, layer=None):
         if len(parts) >= 2 and parts[-2] == layer:
             names[parts[-1]] = n
     return np.dstack([channels[names[c]] for c in "RGB"])
-
-
-def luminance(rgb):
-    return rgb @ LUMA
 
 
 def map_hash(path, h):
