@@ -193,41 +193,29 @@ struct CToCore {
 
 template <class C, class Core, class F>
 void load_fields(C& c, Core& core, F f) {
-  f(c.replace_nonfinite, core.replace_nonfinite);
-  f(c.max_pixels, core.max_pixels);
+  f(c.replace_nonfinite, core.replace_nonfinite); f(c.max_pixels, core.max_pixels);
   f(c.convention, core.convention);
 }
 
 template <class C, class Core, class F>
 void sun_fields(C& c, Core& core, F f) {
-  f(c.seed_contrast, core.seed_contrast);
-  f(c.grow_contrast, core.grow_contrast);
-  f(c.background_radius, core.background_radius);
-  f(c.rim_texels, core.rim_texels);
-  f(c.ring_texels, core.ring_texels);
-  f(c.max_regions, core.max_regions);
-  f(c.min_share, core.min_share);
-  f(c.max_half_angle, core.max_half_angle);
+  f(c.seed_contrast, core.seed_contrast); f(c.grow_contrast, core.grow_contrast);
+  f(c.background_radius, core.background_radius); f(c.rim_texels, core.rim_texels);
+  f(c.ring_texels, core.ring_texels); f(c.max_regions, core.max_regions);
+  f(c.min_share, core.min_share); f(c.max_half_angle, core.max_half_angle);
 }
 
 template <class C, class Core, class F>
 void prefilter_fields(C& c, Core& core, F f) {
-  f(c.method, core.method);
-  f(c.tolerance, core.tolerance);
-  f(c.width, core.width);
-  f(c.max_width, core.max_width);
-  f(c.samples, core.samples);
-  f(c.seed, core.seed);
-  f(c.verify, core.verify);
-  f(c.probes, core.probes);
+  f(c.method, core.method); f(c.tolerance, core.tolerance); f(c.width, core.width);
+  f(c.max_width, core.max_width); f(c.samples, core.samples); f(c.seed, core.seed);
+  f(c.verify, core.verify); f(c.probes, core.probes);
 }
 
 template <class C, class Core, class F>
 void catcher_fields(C& c, Core& core, F f) {
-  f(c.sun_samples, core.sun_samples);
-  f(c.env_samples, core.env_samples);
-  f(c.occlusion_distance, core.occlusion_distance);
-  f(c.seed, core.seed);
+  f(c.sun_samples, core.sun_samples); f(c.env_samples, core.env_samples);
+  f(c.occlusion_distance, core.occlusion_distance); f(c.seed, core.seed);
 }
 
 // The caller's settings, or the defaults where it passed NULL.
