@@ -52,13 +52,10 @@ bool is_integer_type(const OIIO::TypeDesc& t) {
          t.basetype != OIIO::TypeDesc::DOUBLE;
 }
 
-}  // namespace
-
-LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
-  LoadedMap result;
-  LoadReport& report = result.report;
-  report.path = path;
-
+// Validation of the path, before any reader sees it: it exists, is a regular file (a FIFO, a
+// socket or a device such as /dev/zero would block or never end while OpenImageIO tries
+// every reader on it), can be opened and is not empty.
+void check_file(const std::string& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec || !fs::exists(status)) {
@@ -67,26 +64,24 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   if (fs::is_directory(status)) {
     throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": is a directory, not an image");
   }
-  // A FIFO, a socket or a device such as /dev/zero would block or never end while
-  // OpenImageIO tries every reader on it.
   if (!fs::is_regular_file(status)) {
     throw Error(ErrorCode::kFileUnreadable,
                 quoted(path) + ": is not a regular file (a device, FIFO or socket)");
   }
-  {
-    errno = 0;
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) {
-      const int err = errno;
-      throw Error(ErrorCode::kFileUnreadable,
-                  quoted(path) + ": cannot be opened for reading (" +
-                      (err != 0 ? std::strerror(err) : "reason unknown") + ")");
-    }
-    if (probe.peek() == std::ifstream::traits_type::eof()) {
-      throw Error(ErrorCode::kNotAnImage, quoted(path) + ": the file is empty (0 bytes)");
-    }
+  errno = 0;
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) {
+    const int err = errno;
+    throw Error(ErrorCode::kFileUnreadable,
+                quoted(path) + ": cannot be opened for reading (" +
+                    (err != 0 ? std::strerror(err) : "reason unknown") + ")");
   }
+  if (probe.peek() == std::ifstream::traits_type::eof()) {
+    throw Error(ErrorCode::kNotAnImage, quoted(path) + ": the file is empty (0 bytes)");
+  }
+}
 
+std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
   // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
   // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
   // after dropping alpha. Ask for the colour as stored.
@@ -97,11 +92,13 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
     throw Error(ErrorCode::kNotAnImage,
                 quoted(path) + ": not a readable image (" + oiio_error(nullptr) + ")");
   }
-  const OIIO::ImageSpec spec = in->spec();
-  report.format = in->format_name();
-  report.pixel_type = spec.format.c_str();
-  report.source_channels = spec.nchannels;
+  return in;
+}
 
+// Validation of the header: a 2D image of non-zero size within the pixel budget. Warns of an
+// aspect other than 2:1 and of channels beyond the first three.
+void check_spec(const std::string& path, const OIIO::ImageSpec& spec, const LoadOptions& options,
+                LoadReport& report) {
   if (spec.deep) {
     throw Error(ErrorCode::kNotAnImage, quoted(path) + ": deep images are not supported");
   }
@@ -127,34 +124,54 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
                               "x" + std::to_string(spec.height) +
                               ", not 2:1; read as equirectangular anyway");
   }
-  const int nch = spec.nchannels;
-  if (nch > 4) {
-    report.warnings.push_back(quoted(path) + ": " + std::to_string(nch) +
+  if (spec.nchannels > 4) {
+    report.warnings.push_back(quoted(path) + ": " + std::to_string(spec.nchannels) +
                               " channels; using the first three as RGB");
   }
+}
 
-  // The colour channels: every channel but alpha, in file order (OpenImageIO puts R, G, B, A
-  // first). Three or more give RGB from the first three; one or two (grey, grey + alpha)
-  // give grey replicated.
-  std::vector<int> colour;
+// Which channels of the file become the map's RGB.
+struct ChannelPlan {
+  std::vector<int> colour;  // file channels of R, G, B, or the one grey channel
+  int used = 0;             // 3 (RGB) or 1 (grey, replicated)
+  int chbegin = 0;          // the range read from the file
+  int chend = 0;
+  int nread() const { return chend - chbegin; }
+  bool direct() const { return colour.back() - colour.front() == used - 1 && used == 3; }
+};
+
+// The colour channels: every channel but alpha, in file order (OpenImageIO puts R, G, B, A
+// first). Three or more give RGB from the first three; one or two (grey, grey + alpha)
+// give grey replicated.
+ChannelPlan plan_channels(const OIIO::ImageSpec& spec) {
+  const int nch = spec.nchannels;
+  ChannelPlan plan;
   for (int c = 0; c < nch; ++c) {
-    if (c != spec.alpha_channel) colour.push_back(c);
+    if (c != spec.alpha_channel) plan.colour.push_back(c);
   }
-  if (colour.empty()) colour.push_back(0);  // a lone alpha channel: read it as grey
-  const int used = colour.size() >= 3 ? 3 : 1;
-  colour.resize(static_cast<std::size_t>(used));
+  if (plan.colour.empty()) plan.colour.push_back(0);  // a lone alpha channel: read it as grey
+  plan.used = plan.colour.size() >= 3 ? 3 : 1;
+  plan.colour.resize(static_cast<std::size_t>(plan.used));
   // Read only the channels used when they are adjacent (the usual case): a file with many
   // extra channels then costs no more memory than RGB.
-  const bool adjacent = colour.back() - colour.front() == used - 1;
-  const int chbegin = adjacent ? colour.front() : 0;
-  const int chend = adjacent ? colour.front() + used : nch;
-  const int nread = chend - chbegin;
+  const bool adjacent = plan.colour.back() - plan.colour.front() == plan.used - 1;
+  plan.chbegin = adjacent ? plan.colour.front() : 0;
+  plan.chend = adjacent ? plan.colour.front() + plan.used : nch;
+  return plan;
+}
 
+// Reading: the planned channels as float into a map (directly when they are R, G, B side by
+// side, else through a buffer gathered into RGB or replicated grey).
+EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelPlan& plan,
+                   const LoadOptions& options) {
+  const OIIO::ImageSpec& spec = in.spec();
+  const std::int64_t pixels = std::int64_t{spec.width} * spec.height;
+  const int nread = plan.nread();
   EnvMap map;
   std::vector<float> raw;
   try {
     map = EnvMap(spec.width, spec.height, options.convention);
-    if (!(adjacent && used == 3)) raw.resize(static_cast<std::size_t>(pixels) * nread);
+    if (!plan.direct()) raw.resize(static_cast<std::size_t>(pixels) * nread);
   } catch (const std::bad_alloc&) {
     throw Error(ErrorCode::kTooLarge, quoted(path) + ": not enough memory for " +
                                           std::to_string(spec.width) + "x" +
@@ -162,27 +179,32 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   }
   float* out = map.data();
   float* dest = raw.empty() ? out : raw.data();
-  if (!in->read_image(0, 0, chbegin, chend, OIIO::TypeDesc::FLOAT, dest)) {
+  if (!in.read_image(0, 0, plan.chbegin, plan.chend, OIIO::TypeDesc::FLOAT, dest)) {
     throw Error(ErrorCode::kTruncated,
-                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(in.get()) + ")");
+                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(&in) + ")");
   }
   // Some readers report a short read only as an error message after a "successful" read.
-  if (in->has_error()) {
+  if (in.has_error()) {
     throw Error(ErrorCode::kTruncated,
-                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(in.get()) + ")");
+                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(&in) + ")");
   }
-  in->close();
+  in.close();
   if (!raw.empty()) {
     // Gather the colour channels (or replicate grey) into the map.
     for (std::int64_t i = 0; i < pixels; ++i) {
       const float* src = &raw[static_cast<std::size_t>(i) * nread];
       float* o = &out[3 * static_cast<std::size_t>(i)];
-      for (int k = 0; k < 3; ++k) o[k] = src[colour[used == 3 ? k : 0] - chbegin];
+      for (int k = 0; k < 3; ++k) o[k] = src[plan.colour[plan.used == 3 ? k : 0] - plan.chbegin];
     }
-    std::vector<float>().swap(raw);
   }
+  return map;
+}
 
-  // Integer files are display-referred sRGB unless they say they are linear.
+// Conversion to linear radiance: integer files are display-referred sRGB unless they say they
+// are linear; NaN, Inf and negative values become 0 and are counted (NaN and Inf throw unless
+// options.replace_nonfinite).
+void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int used,
+                    const LoadOptions& options, EnvMap& map, LoadReport& report) {
   std::string colorspace = spec.get_string_attribute("oiio:ColorSpace");
   for (char& ch : colorspace) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   const bool says_linear = colorspace == "linear" || colorspace == "lin_srgb" ||
@@ -191,7 +213,8 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
 
   std::int64_t nonfinite = 0;
   std::int64_t negative = 0;
-  const std::size_t n = 3 * static_cast<std::size_t>(pixels);
+  float* out = map.data();
+  const std::size_t n = 3 * static_cast<std::size_t>(std::int64_t{spec.width} * spec.height);
   for (std::size_t i = 0; i < n; ++i) {
     float& v = out[i];
     if (!std::isfinite(v)) {
@@ -224,6 +247,25 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
     report.warnings.push_back(quoted(path) + ": " + std::to_string(negative) +
                               " negative values clamped to 0");
   }
+}
+
+}  // namespace
+
+// Validate the file, open it, validate the header, read the colour channels, convert.
+LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
+  LoadedMap result;
+  LoadReport& report = result.report;
+  report.path = path;
+  check_file(path);
+  const std::unique_ptr<OIIO::ImageInput> in = open_image(path);
+  const OIIO::ImageSpec spec = in->spec();
+  report.format = in->format_name();
+  report.pixel_type = spec.format.c_str();
+  report.source_channels = spec.nchannels;
+  check_spec(path, spec, options, report);
+  const ChannelPlan plan = plan_channels(spec);
+  EnvMap map = read_pixels(path, *in, plan, options);
+  convert_values(path, spec, plan.used, options, map, report);
   result.map = std::move(map);
   return result;
 }
