@@ -131,6 +131,148 @@ std::string resolve_scene_path(const Scene& scene, const std::string& path) {
   return resolve(scene.base_dir, path);
 }
 
+namespace {
+
+void read_camera(Reader& top, const std::string& origin, Camera& c) {
+  Reader r(top.raw("camera"), "camera", origin);
+  c.position = r.vec3("position", c.position);
+  c.look_at = r.vec3("look_at", c.look_at);
+  c.up = r.vec3("up", c.up);
+  c.vertical_fov = r.number("fov", c.vertical_fov * 180 / kPi) * kPi / 180;
+  c.width = r.integer("width", c.width);
+  c.height = r.integer("height", c.height);
+  r.finish();
+}
+
+void read_environment(Reader& top, const std::string& origin, EnvironmentSpec& e) {
+  Reader r(top.raw("environment"), "environment", origin);
+  e.map = r.string("map", e.map);
+  e.rotation = r.number("rotation", 0) * kPi / 180;
+  e.intensity = r.number("intensity", e.intensity);
+  e.split_sun = r.boolean("split_sun", e.split_sun);
+  r.finish();
+}
+
+// The named materials, appended to scene.materials; returns each name's index.
+std::map<std::string, int> read_materials(Reader& top, const std::string& origin, Scene& scene) {
+  std::map<std::string, int> material_index;
+  const json& mats = top.raw("materials");
+  if (!mats.is_object()) Reader(json::object(), "materials", origin).fail("expected an object of named materials");
+  for (auto it = mats.begin(); it != mats.end(); ++it) {
+    Reader r(it.value(), "materials." + it.key(), origin);
+    Material m;
+    m.name = it.key();
+    m.albedo = r.colour("albedo", m.albedo);
+    m.specular = r.colour("specular", m.specular);
+    if (r.has("exponent") && it.value().at("exponent").is_string()) {
+      if (r.string("exponent", "") != "mirror") r.fail("exponent: a number or \"mirror\"");
+      m.exponent = std::numeric_limits<double>::infinity();
+    } else {
+      m.exponent = r.number("exponent", m.exponent);
+    }
+    m.mix = r.number("mix", m.mix);
+    r.finish();
+    material_index[m.name] = static_cast<int>(scene.materials.size());
+    scene.materials.push_back(m);
+  }
+  return material_index;
+}
+
+// The shape of an object of the given type; the shapes' own argument errors are reported
+// under the object's name.
+std::shared_ptr<Shape> read_shape(Reader& r, const std::string& type, const std::string& origin,
+                                  const std::string& base_dir) {
+  std::shared_ptr<Shape> shape;
+  try {
+    if (type == "sphere") {
+      shape = std::make_shared<SphereShape>(Sphere{r.required_vec3("center"), r.number("radius", 1)});
+    } else if (type == "box") {
+      shape = std::make_shared<BoxShape>(Box{r.required_vec3("min"), r.required_vec3("max")});
+    } else if (type == "plane") {
+      shape = std::make_shared<PlaneShape>(r.required_vec3("point"), r.vec3("normal", Vec3(0, 0, 1)),
+                                           r.number_or_inf("size", std::numeric_limits<double>::infinity()));
+    } else if (type == "mesh") {
+      TriangleMesh mesh = load_obj(resolve(base_dir, r.required_string("file")));
+      transform_mesh(&mesh, r.number("scale", 1), r.vec3("translate", Vec3(0, 0, 0)));
+      shape = std::make_shared<MeshShape>(std::move(mesh));
+    } else if (type == "mandelbulb") {
+      MandelbulbParams p;
+      p.center = r.vec3("center", p.center);
+      p.scale = r.number("scale", p.scale);
+      p.power = r.number("power", p.power);
+      p.iterations = r.integer("iterations", p.iterations);
+      p.max_steps = r.integer("max_steps", p.max_steps);
+      p.epsilon = r.number("epsilon", p.epsilon);
+      shape = std::make_shared<MandelbulbShape>(p);
+    } else {
+      r.fail("unknown type \"" + type + "\" (sphere, box, plane, mesh, mandelbulb)");
+    }
+  } catch (const Error& e) {
+    if (e.code() != ErrorCode::kInvalidArgument) throw;
+    const std::string msg = e.what();
+    if (msg.rfind("'" + origin + "'", 0) == 0) throw;  // already ours
+    r.fail(msg);
+  }
+  return shape;
+}
+
+void read_objects(Reader& top, const std::string& origin, const std::string& base_dir,
+                  const std::map<std::string, int>& material_index, Scene& scene) {
+  const json& objs = top.raw("objects");
+  if (!objs.is_array()) Reader(json::object(), "objects", origin).fail("expected an array");
+  for (std::size_t i = 0; i < objs.size(); ++i) {
+    const std::string where = "objects[" + std::to_string(i) + "]";
+    Reader r(objs[i], where, origin);
+    SceneObject o;
+    const std::string type = r.required_string("type");
+    o.name = r.string("name", type + " " + std::to_string(i));
+    const std::string mat = r.required_string("material");
+    auto found = material_index.find(mat);
+    if (found == material_index.end()) r.fail("unknown material \"" + mat + "\"");
+    o.material = found->second;
+    o.shape = read_shape(r, type, origin, base_dir);
+    r.finish();
+    scene.objects.push_back(std::move(o));
+  }
+}
+
+void read_floor(Reader& top, const std::string& origin, FloorSpec& f) {
+  Reader r(top.raw("floor"), "floor", origin);
+  f.enabled = r.boolean("enabled", f.enabled);
+  f.height = r.number("height", f.height);
+  f.shadows = r.boolean("shadows", f.shadows);
+  f.occlusion = r.boolean("occlusion", f.occlusion);
+  f.occlusion_distance = r.number_or_inf("occlusion_distance", f.occlusion_distance);
+  f.sun_samples = r.integer("sun_samples", f.sun_samples);
+  f.env_samples = r.integer("env_samples", f.env_samples);
+  r.finish();
+}
+
+void read_render(Reader& top, const std::string& origin, RenderSettings& s) {
+  Reader r(top.raw("render"), "render", origin);
+  s.samples = r.integer("samples", s.samples);
+  s.jitter = r.boolean("jitter", s.jitter);
+  s.sun_samples = r.integer("sun_samples", s.sun_samples);
+  s.secondary_rays = r.boolean("secondary_rays", s.secondary_rays);
+  s.secondary_samples = r.integer("secondary_samples", s.secondary_samples);
+  s.bent_normals = r.boolean("bent_normals", s.bent_normals);
+  s.specular_clamp = r.number_or_inf("specular_clamp", s.specular_clamp);
+  s.tonemap_before_average = r.boolean("tonemap_before_average", s.tonemap_before_average);
+  try {
+    s.tonemap = parse_tonemap(r.string("tonemap", tonemap_name(s.tonemap)).c_str());
+  } catch (const Error& e) {
+    r.fail(e.what());
+  }
+  s.exposure = r.number("exposure", s.exposure);
+  s.tolerance = r.number("tolerance", s.tolerance);
+  const int seed = r.integer("seed", static_cast<int>(s.seed));
+  if (seed < 0) r.fail("seed must be >= 0");
+  s.seed = static_cast<std::uint32_t>(seed);
+  r.finish();
+}
+
+}  // namespace
+
 Scene parse_scene(const std::string& text, const std::string& origin, const std::string& base_dir) {
   json root;
   try {
@@ -141,131 +283,13 @@ Scene parse_scene(const std::string& text, const std::string& origin, const std:
   Scene scene;
   scene.base_dir = base_dir;
   Reader top(root, "", origin);
-
-  if (top.has("camera")) {
-    Reader r(top.raw("camera"), "camera", origin);
-    Camera& c = scene.camera;
-    c.position = r.vec3("position", c.position);
-    c.look_at = r.vec3("look_at", c.look_at);
-    c.up = r.vec3("up", c.up);
-    c.vertical_fov = r.number("fov", c.vertical_fov * 180 / kPi) * kPi / 180;
-    c.width = r.integer("width", c.width);
-    c.height = r.integer("height", c.height);
-    r.finish();
-  }
-  if (top.has("environment")) {
-    Reader r(top.raw("environment"), "environment", origin);
-    EnvironmentSpec& e = scene.environment;
-    e.map = r.string("map", e.map);
-    e.rotation = r.number("rotation", 0) * kPi / 180;
-    e.intensity = r.number("intensity", e.intensity);
-    e.split_sun = r.boolean("split_sun", e.split_sun);
-    r.finish();
-  }
+  if (top.has("camera")) read_camera(top, origin, scene.camera);
+  if (top.has("environment")) read_environment(top, origin, scene.environment);
   std::map<std::string, int> material_index;
-  if (top.has("materials")) {
-    const json& mats = top.raw("materials");
-    if (!mats.is_object()) Reader(json::object(), "materials", origin).fail("expected an object of named materials");
-    for (auto it = mats.begin(); it != mats.end(); ++it) {
-      Reader r(it.value(), "materials." + it.key(), origin);
-      Material m;
-      m.name = it.key();
-      m.albedo = r.colour("albedo", m.albedo);
-      m.specular = r.colour("specular", m.specular);
-      if (r.has("exponent") && it.value().at("exponent").is_string()) {
-        if (r.string("exponent", "") != "mirror") r.fail("exponent: a number or \"mirror\"");
-        m.exponent = std::numeric_limits<double>::infinity();
-      } else {
-        m.exponent = r.number("exponent", m.exponent);
-      }
-      m.mix = r.number("mix", m.mix);
-      r.finish();
-      material_index[m.name] = static_cast<int>(scene.materials.size());
-      scene.materials.push_back(m);
-    }
-  }
-  if (top.has("objects")) {
-    const json& objs = top.raw("objects");
-    if (!objs.is_array()) Reader(json::object(), "objects", origin).fail("expected an array");
-    for (std::size_t i = 0; i < objs.size(); ++i) {
-      const std::string where = "objects[" + std::to_string(i) + "]";
-      Reader r(objs[i], where, origin);
-      SceneObject o;
-      const std::string type = r.required_string("type");
-      o.name = r.string("name", type + " " + std::to_string(i));
-      const std::string mat = r.required_string("material");
-      auto found = material_index.find(mat);
-      if (found == material_index.end()) r.fail("unknown material \"" + mat + "\"");
-      o.material = found->second;
-      try {
-        if (type == "sphere") {
-          o.shape = std::make_shared<SphereShape>(Sphere{r.required_vec3("center"), r.number("radius", 1)});
-        } else if (type == "box") {
-          o.shape = std::make_shared<BoxShape>(Box{r.required_vec3("min"), r.required_vec3("max")});
-        } else if (type == "plane") {
-          o.shape = std::make_shared<PlaneShape>(r.required_vec3("point"), r.vec3("normal", Vec3(0, 0, 1)),
-                                                 r.number_or_inf("size", std::numeric_limits<double>::infinity()));
-        } else if (type == "mesh") {
-          TriangleMesh mesh = load_obj(resolve(base_dir, r.required_string("file")));
-          transform_mesh(&mesh, r.number("scale", 1), r.vec3("translate", Vec3(0, 0, 0)));
-          o.shape = std::make_shared<MeshShape>(std::move(mesh));
-        } else if (type == "mandelbulb") {
-          MandelbulbParams p;
-          p.center = r.vec3("center", p.center);
-          p.scale = r.number("scale", p.scale);
-          p.power = r.number("power", p.power);
-          p.iterations = r.integer("iterations", p.iterations);
-          p.max_steps = r.integer("max_steps", p.max_steps);
-          p.epsilon = r.number("epsilon", p.epsilon);
-          o.shape = std::make_shared<MandelbulbShape>(p);
-        } else {
-          r.fail("unknown type \"" + type + "\" (sphere, box, plane, mesh, mandelbulb)");
-        }
-      } catch (const Error& e) {
-        if (e.code() != ErrorCode::kInvalidArgument) throw;
-        const std::string msg = e.what();
-        if (msg.rfind("'" + origin + "'", 0) == 0) throw;  // already ours
-        r.fail(msg);
-      }
-      r.finish();
-      scene.objects.push_back(std::move(o));
-    }
-  }
-  if (top.has("floor")) {
-    Reader r(top.raw("floor"), "floor", origin);
-    FloorSpec& f = scene.floor;
-    f.enabled = r.boolean("enabled", f.enabled);
-    f.height = r.number("height", f.height);
-    f.shadows = r.boolean("shadows", f.shadows);
-    f.occlusion = r.boolean("occlusion", f.occlusion);
-    f.occlusion_distance = r.number_or_inf("occlusion_distance", f.occlusion_distance);
-    f.sun_samples = r.integer("sun_samples", f.sun_samples);
-    f.env_samples = r.integer("env_samples", f.env_samples);
-    r.finish();
-  }
-  if (top.has("render")) {
-    Reader r(top.raw("render"), "render", origin);
-    RenderSettings& s = scene.render;
-    s.samples = r.integer("samples", s.samples);
-    s.jitter = r.boolean("jitter", s.jitter);
-    s.sun_samples = r.integer("sun_samples", s.sun_samples);
-    s.secondary_rays = r.boolean("secondary_rays", s.secondary_rays);
-    s.secondary_samples = r.integer("secondary_samples", s.secondary_samples);
-    s.bent_normals = r.boolean("bent_normals", s.bent_normals);
-    s.specular_clamp = r.number_or_inf("specular_clamp", s.specular_clamp);
-    s.tonemap_before_average = r.boolean("tonemap_before_average", s.tonemap_before_average);
-    try {
-      s.tonemap = parse_tonemap(r.string("tonemap", tonemap_name(s.tonemap)).c_str());
-    } catch (const Error& e) {
-      r.fail(e.what());
-    }
-    s.exposure = r.number("exposure", s.exposure);
-    s.tolerance = r.number("tolerance", s.tolerance);
-    const int seed = r.integer("seed", static_cast<int>(s.seed));
-    if (seed < 0) r.fail("seed must be >= 0");
-    s.seed = static_cast<std::uint32_t>(seed);
-    r.finish();
-  }
+  if (top.has("materials")) material_index = read_materials(top, origin, scene);
+  if (top.has("objects")) read_objects(top, origin, base_dir, material_index, scene);
+  if (top.has("floor")) read_floor(top, origin, scene.floor);
+  if (top.has("render")) read_render(top, origin, scene.render);
   top.string("comment", "");  // free text, ignored
   top.finish();
   try {
