@@ -80,7 +80,7 @@ std::vector<double> texel_luminance(const EnvMap& map) {
   return lum;
 }
 
-// What rule 1 to 3 found, read by the measurement of every region.
+// What rules 1 and 2 found, read by the measurement of every region.
 struct Found {
   std::vector<double> lum;         // texel luminance
   std::vector<double> background;  // rule 1

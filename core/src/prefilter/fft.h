@@ -1,6 +1,6 @@
 // Internal to the core: discrete Fourier transforms in double precision, and the Fourier
-// series in longitude of one equirect row built on them (used by sh.cpp). Not a public
-// header: nothing here is part of the library's surface.
+// series in longitude of one equirect row built on them (used by sh_project.cpp and
+// sh_render.cpp). Not a public header: nothing here is part of the library's surface.
 //
 // Every transform is a plain object made once per length (twiddles, bit reversal and chirps
 // precomputed), used read-only from any number of threads; each call gets its work memory
