@@ -36,7 +36,6 @@ struct ExportBlenderArgs {
 
 void run_export_blender(const ExportBlenderArgs& a) {
   const ibl::Scene scene = ibl::load_scene(a.scene);
-  const std::vector<ibl::ShapeSource> sources = ibl::read_shape_sources(a.scene);
   refuse_existing({a.output}, a.force);
   const fs::path script(a.output);
   const fs::path stem = script.parent_path() / script.stem();
@@ -67,7 +66,7 @@ void run_export_blender(const ExportBlenderArgs& a) {
     }
   }
   st.map_path = fs::absolute(map).string();
-  const std::string text = ibl::export_blender_script(scene, sources, st);
+  const std::string text = ibl::export_blender_script(scene, st);
   if (!sky_file.empty()) {
     ibl::SaveOptions so;
     so.overwrite = a.force;

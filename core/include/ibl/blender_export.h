@@ -40,27 +40,10 @@
 
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "ibl/scene.h"
-#include "ibl/types.h"
 
 namespace ibl {
-
-// What a Scene's planes and meshes do not keep of their description: read from the scene file.
-struct ShapeSource {
-  std::string type;      // the JSON "type"
-  Vec3 point{0, 0, 0};   // plane
-  Vec3 normal{0, 0, 1};  // plane
-  double size = 0;       // plane: half the side; +inf for an infinite plane
-  std::string file;      // mesh: the OBJ path as written in the scene file
-  double scale = 1;      // mesh
-  Vec3 translate{0, 0, 0};
-};
-
-// One entry per object of the scene file, in order. Throws Error: kFileNotFound /
-// kFileUnreadable, kInvalidArgument for bad JSON (the file should have passed load_scene).
-std::vector<ShapeSource> read_shape_sources(const std::string& scene_path);
 
 struct BlenderExportSettings {
   std::string map_path;     // the equirectangular file the script loads (required; not builtin:)
@@ -79,11 +62,10 @@ struct BlenderExportSettings {
   bool black_objects = false;  // every object's material black (the floor's ratio without bounce)
 };
 
-// The script's text. Throws Error(kInvalidArgument) for an invalid scene, a missing or
-// builtin map path, settings out of range, or `sources` not matching the scene's planes and
-// meshes; the mesh loader's errors for OBJ files.
-std::string export_blender_script(const Scene& scene, const std::vector<ShapeSource>& sources,
-                                  const BlenderExportSettings& settings);
+// The script's text, from the parsed scene alone (its shapes carry their parameters; meshes
+// their triangles as the tracer has them). Throws Error(kInvalidArgument) for an invalid scene,
+// a missing or builtin map path, settings out of range, or a shape of kind kOther.
+std::string export_blender_script(const Scene& scene, const BlenderExportSettings& settings);
 
 // The roughness of the Glossy BSDF standing in for the Phong exponent n: (1 / (2n + 1))^(1/4)
 // (0 for a mirror, 1 for n <= 0).

@@ -37,10 +37,11 @@
 //    mix specular (exact as the exponent grows) plus the sun's highlight as
 //    `phong mix specular (n+1)/2 phong_size n` (POV-Ray's highlight is
 //    amount C (r.l)^n; with C = E_sun/pi this is our normalised lobe).
-//  - Shapes: sphere, box. Planes and meshes cannot be exported yet: PlaneShape and MeshShape
-//    do not expose their geometry; they are skipped with a comment and listed in `notes`.
-//    The Mandelbulb has no POV-Ray primitive (an isosurface function cannot iterate): skipped
-//    with a comment and listed in `notes`.
+//  - Shapes, from the parsed scene (Shape::kind and the concrete classes' accessors): sphere,
+//    box; a square plane as a `polygon` of its four corners, an infinite one as `plane`; a mesh
+//    as `mesh2` of the tracer's triangles, flat (vertex normals are not carried over: listed in
+//    `notes`). The Mandelbulb has no POV-Ray primitive (an isosurface function cannot
+//    iterate): skipped with a comment and listed in `notes`, as a shape of kind kOther.
 //  - The floor, for differential rendering (DESIGN.md section 3): when `floor` is set and the
 //    scene's floor is enabled, a visible white (floor_albedo) diffuse `plane { y, height }`
 //    with `no_shadow no_reflection no_radiosity`: the objects neither see it in mirrors nor

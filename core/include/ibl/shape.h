@@ -41,9 +41,18 @@ struct Bounds {
 bool ray_bounds(const Bounds& b, const Ray& ray, const Vec3& inv_direction, double t_min,
                 double t_max, double* t0, double* t1);
 
+// What a shape is, so that a consumer (the exporters) can write each kind in its own terms and
+// reach its parameters through the concrete class: kSphere is a SphereShape (sphere()), kBox a
+// BoxShape (box()), kPlane a PlaneShape (point(), normal(), half_size(), u(), v()), kMesh a
+// MeshShape (mesh(), source(); render/mesh.h), kMandelbulb a MandelbulbShape (params();
+// render/mandelbulb.h). These classes are final; a shape defined outside the library keeps the
+// default kOther, so a kind always names the concrete class.
+enum class ShapeKind : int { kSphere, kBox, kPlane, kMesh, kMandelbulb, kOther };
+
 class Shape {
  public:
   virtual ~Shape() = default;
+  virtual ShapeKind kind() const { return ShapeKind::kOther; }
   // The nearest intersection with t in (t_min, t_max), or false. Safe for concurrent calls.
   virtual bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const = 0;
   // Whether any intersection lies in (t_min, t_max); may stop at the first one found.
@@ -61,6 +70,7 @@ class SphereShape final : public Shape {
   explicit SphereShape(const Sphere& s);  // throws Error(kInvalidArgument) for a bad radius
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   Bounds bounds() const override;
+  ShapeKind kind() const override { return ShapeKind::kSphere; }
   const Sphere& sphere() const { return sphere_; }
 
  private:
@@ -73,6 +83,7 @@ class BoxShape final : public Shape {
   explicit BoxShape(const Box& b);  // throws Error(kInvalidArgument) for lo > hi
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   Bounds bounds() const override;
+  ShapeKind kind() const override { return ShapeKind::kBox; }
   const Box& box() const { return box_; }
 
  private:
@@ -87,6 +98,7 @@ class PlaneShape final : public Shape {
              double half_size = std::numeric_limits<double>::infinity());
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   Bounds bounds() const override;
+  ShapeKind kind() const override { return ShapeKind::kPlane; }
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }  // unit
   double half_size() const { return half_size_; }

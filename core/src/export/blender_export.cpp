@@ -1,26 +1,17 @@
 #include "ibl/blender_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <limits>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "ibl/error.h"
-#include "sphere/frame.h"
-#include "render/mandelbulb.h"
-#include "render/mesh.h"
-#include "ibl/scene_file.h"
 #include "ibl/shape.h"
+#include "render/mesh.h"
 
 namespace ibl {
 
 namespace {
-
-using nlohmann::json;
 
 [[noreturn]] void invalid(const std::string& what) {
   throw Error(ErrorCode::kInvalidArgument, "export-blender: " + what);
@@ -72,12 +63,6 @@ std::string comment(const std::string& s) {
   return out;
 }
 
-Vec3 json_vec3(const json& j, const char* key, const Vec3& fallback) {
-  if (!j.contains(key)) return fallback;
-  const json& a = j.at(key);
-  return Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
-}
-
 // The world matrix of a Blender camera (looking along its local -Z, +Y up) at the scene's
 // camera, as rows.
 std::string camera_matrix(const Camera& c) {
@@ -108,9 +93,9 @@ double scene_extent(const Scene& s, double far_size) {
   return std::max(extent, 2 * far_size) * 2;
 }
 
-std::string mesh_entry(const ShapeSource& src, const Scene& scene) {
-  TriangleMesh mesh = load_obj(resolve_scene_path(scene, src.file));
-  transform_mesh(&mesh, src.scale, src.translate);
+// The mesh's triangles (as the tracer has them: loaded, moved and scaled) and, if every corner
+// has one, the OBJ's vertex normals as loop normals.
+std::string mesh_entry(const TriangleMesh& mesh) {
   std::ostringstream out;
   out << "vertices=[";
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) out << (i ? ", " : "") << vec(mesh.positions[i]);
@@ -470,43 +455,7 @@ double phong_exponent_to_roughness(double n) {
   return std::pow(1.0 / (2.0 * n + 1.0), 0.25);
 }
 
-std::vector<ShapeSource> read_shape_sources(const std::string& scene_path) {
-  std::ifstream in(scene_path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    const bool exists = std::filesystem::exists(scene_path, ec);
-    throw Error(exists ? ErrorCode::kFileUnreadable : ErrorCode::kFileNotFound,
-                "'" + scene_path + "': " + (exists ? "cannot be read" : "no such file"));
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  std::vector<ShapeSource> out;
-  try {
-    const json top = json::parse(text.str());
-    if (!top.is_object() || !top.contains("objects")) return out;
-    for (const json& o : top.at("objects")) {
-      ShapeSource s;
-      s.type = o.at("type").get<std::string>();
-      if (s.type == "plane") {
-        s.point = json_vec3(o, "point", s.point);
-        s.normal = json_vec3(o, "normal", s.normal);
-        s.size = (!o.contains("size") || o.at("size").is_null()) ? std::numeric_limits<double>::infinity()
-                                                                  : o.at("size").get<double>();
-      } else if (s.type == "mesh") {
-        s.file = o.at("file").get<std::string>();
-        s.scale = o.contains("scale") ? o.at("scale").get<double>() : 1.0;
-        s.translate = json_vec3(o, "translate", s.translate);
-      }
-      out.push_back(std::move(s));
-    }
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::kInvalidArgument, "'" + scene_path + "': objects: " + e.what());
-  }
-  return out;
-}
-
-std::string export_blender_script(const Scene& scene, const std::vector<ShapeSource>& sources,
-                                  const BlenderExportSettings& settings) {
+std::string export_blender_script(const Scene& scene, const BlenderExportSettings& settings) {
   scene.validate();
   const BlenderExportSettings& st = settings;
   if (st.map_path.empty()) invalid("no map path for the world");
@@ -547,36 +496,45 @@ std::string export_blender_script(const Scene& scene, const std::vector<ShapeSou
   s << "]\n";
   std::vector<std::string> skipped;
   s << "OBJECTS = [\n";
-  std::size_t source_planes_meshes = 0;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const SceneObject& o = scene.objects[i];
     const std::string head = "    dict(name=" + str(o.name.empty() ? "object " + std::to_string(i) : o.name) +
                              ", material=" + std::to_string(o.material) + ", ";
-    const Shape* shape = o.shape.get();
-    const ShapeSource* src = i < sources.size() ? &sources[i] : nullptr;
-    if (const auto* sp = dynamic_cast<const SphereShape*>(shape)) {
-      s << head << "type=\"sphere\", center=" << vec(sp->sphere().center) << ", radius=" << num(sp->sphere().radius)
-        << "),\n";
-    } else if (const auto* bx = dynamic_cast<const BoxShape*>(shape)) {
-      s << head << "type=\"box\", min=" << vec(bx->box().lo) << ", max=" << vec(bx->box().hi) << "),\n";
-    } else if (dynamic_cast<const PlaneShape*>(shape)) {
-      if (!src || src->type != "plane") invalid("object " + std::to_string(i) + " ('" + o.name + "') is a plane: its description is missing");
-      const Frame fr = make_frame(src->normal.normalized());
-      const double size = std::isinf(src->size) ? st.far_size : src->size;
-      s << head << "type=\"plane\", point=" << vec(src->point) << ", normal=" << vec(fr.n) << ", u=" << vec(fr.t)
-        << ", v=" << vec(fr.b) << ", size=" << num(size) << "),"
-        << (std::isinf(src->size) ? "  # infinite in the scene" : "") << "\n";
-      ++source_planes_meshes;
-    } else if (dynamic_cast<const MeshShape*>(shape)) {
-      if (!src || src->type != "mesh") invalid("object " + std::to_string(i) + " ('" + o.name + "') is a mesh: its description is missing");
-      s << "    # " << comment(src->file) << " x " << num(src->scale) << " + " << vec(src->translate) << "\n";
-      s << head << "type=\"mesh\",\n         " << mesh_entry(*src, scene) << "),\n";
-      ++source_planes_meshes;
-    } else if (dynamic_cast<const MandelbulbShape*>(shape)) {
-      s << "    # skipped: '" << comment(o.name) << "' is a Mandelbulb, which has no mesh to give Cycles\n";
-      skipped.push_back(o.name);
-    } else {
-      invalid("object " + std::to_string(i) + " ('" + o.name + "') has a shape the exporter does not know");
+    const Shape& shape = *o.shape;
+    switch (shape.kind()) {
+      case ShapeKind::kSphere: {
+        const Sphere& sp = static_cast<const SphereShape&>(shape).sphere();
+        s << head << "type=\"sphere\", center=" << vec(sp.center) << ", radius=" << num(sp.radius) << "),\n";
+        break;
+      }
+      case ShapeKind::kBox: {
+        const Box& bx = static_cast<const BoxShape&>(shape).box();
+        s << head << "type=\"box\", min=" << vec(bx.lo) << ", max=" << vec(bx.hi) << "),\n";
+        break;
+      }
+      case ShapeKind::kPlane: {
+        const auto& pl = static_cast<const PlaneShape&>(shape);
+        const bool infinite = std::isinf(pl.half_size());
+        s << head << "type=\"plane\", point=" << vec(pl.point()) << ", normal=" << vec(pl.normal())
+          << ", u=" << vec(pl.u()) << ", v=" << vec(pl.v()) << ", size=" << num(infinite ? st.far_size : pl.half_size())
+          << ")," << (infinite ? "  # infinite in the scene" : "") << "\n";
+        break;
+      }
+      case ShapeKind::kMesh: {
+        const auto& me = static_cast<const MeshShape&>(shape);
+        const MeshSource& from = me.source();
+        if (!from.file.empty()) {
+          s << "    # " << comment(from.file) << " x " << num(from.scale) << " + " << vec(from.translate) << "\n";
+        }
+        s << head << "type=\"mesh\",\n         " << mesh_entry(me.mesh()) << "),\n";
+        break;
+      }
+      case ShapeKind::kMandelbulb:
+        s << "    # skipped: '" << comment(o.name) << "' is a Mandelbulb, which has no mesh to give Cycles\n";
+        skipped.push_back(o.name);
+        break;
+      case ShapeKind::kOther:
+        invalid("object " + std::to_string(i) + " ('" + o.name + "') has a shape the exporter does not know");
     }
   }
   s << "]\n";

@@ -8,10 +8,9 @@
 
 #include "ibl/convention.h"
 #include "ibl/error.h"
-#include "sphere/frame.h"
-#include "render/mandelbulb.h"
-#include "render/mesh.h"
 #include "ibl/shape.h"
+#include "render/mesh.h"
+#include "sphere/frame.h"
 
 namespace ibl {
 
@@ -240,43 +239,54 @@ std::string export_povray(const Scene& scene, const DiskLight* sun, const std::s
                                 ? "texture { pigment { rgb 0 } finish { ambient 0 emission 0 diffuse 0 } }"
                                 : material_texture(mat, &comment);
     if (settings.black_objects) comment = "black: a pure occluder";
-    const Shape* shape = obj.shape.get();
+    const Shape& shape = *obj.shape;
     std::string geometry;
-    if (const auto* sp = dynamic_cast<const SphereShape*>(shape)) {
-      geometry = "sphere {\n  " + pov(sp->sphere().center) + ", " + num(sp->sphere().radius);
-    } else if (const auto* bx = dynamic_cast<const BoxShape*>(shape)) {
-      geometry = "box {\n  " + pov(bx->box().lo) + ", " + pov(bx->box().hi);
-    } else if (const auto* mb = dynamic_cast<const MandelbulbShape*>(shape)) {
-      (void)mb;
-      o << "// " << label << ": a Mandelbulb: POV-Ray has no distance-estimated fractal primitive; skipped.\n\n";
-      note(label + ": Mandelbulb skipped (no POV-Ray primitive)");
-      continue;
-    } else if (const auto* me = dynamic_cast<const MeshShape*>(shape)) {
-      // mesh2 with the same triangles (flat: the OBJ's normals are not carried over).
-      const TriangleMesh& m = me->mesh();
-      std::ostringstream g;
-      g << "mesh2 {\n  vertex_vectors { " << m.positions.size();
-      for (const Vec3& p : m.positions) g << ",\n    " << pov(p);
-      g << " }\n  face_indices { " << m.triangles.size();
-      for (const auto& t : m.triangles) g << ",\n    <" << t[0] << ", " << t[1] << ", " << t[2] << ">";
-      g << " }";
-      geometry = g.str();
-      if (!m.normals.empty()) note(label + ": mesh exported flat (its vertex normals are not carried over)");
-    } else if (const auto* pl = dynamic_cast<const PlaneShape*>(shape)) {
-      if (std::isfinite(pl->half_size())) {
-        // A square: a polygon of its four corners (closed by repeating the first).
-        const double h = pl->half_size();
-        const Vec3 c[4] = {pl->point() - pl->u() * h - pl->v() * h, pl->point() + pl->u() * h - pl->v() * h,
-                           pl->point() + pl->u() * h + pl->v() * h, pl->point() - pl->u() * h + pl->v() * h};
-        geometry = "polygon {\n  5, " + pov(c[0]) + ", " + pov(c[1]) + ", " + pov(c[2]) + ", " + pov(c[3]) + ", " + pov(c[0]);
-      } else {
-        // POV-Ray's plane is {normal, d} with normal . x = d.
-        geometry = "plane {\n  " + pov(pl->normal()) + ", " + num(pl->normal().dot(pl->point()));
+    switch (shape.kind()) {
+      case ShapeKind::kSphere: {
+        const Sphere& sp = static_cast<const SphereShape&>(shape).sphere();
+        geometry = "sphere {\n  " + pov(sp.center) + ", " + num(sp.radius);
+        break;
       }
-    } else {
-      o << "// " << label << ": a shape of unknown type; skipped.\n\n";
-      note(label + ": unknown shape skipped");
-      continue;
+      case ShapeKind::kBox: {
+        const Box& bx = static_cast<const BoxShape&>(shape).box();
+        geometry = "box {\n  " + pov(bx.lo) + ", " + pov(bx.hi);
+        break;
+      }
+      case ShapeKind::kPlane: {
+        const auto& pl = static_cast<const PlaneShape&>(shape);
+        if (std::isfinite(pl.half_size())) {
+          // A square: a polygon of its four corners (closed by repeating the first).
+          const double h = pl.half_size();
+          const Vec3 c[4] = {pl.point() - pl.u() * h - pl.v() * h, pl.point() + pl.u() * h - pl.v() * h,
+                             pl.point() + pl.u() * h + pl.v() * h, pl.point() - pl.u() * h + pl.v() * h};
+          geometry = "polygon {\n  5, " + pov(c[0]) + ", " + pov(c[1]) + ", " + pov(c[2]) + ", " + pov(c[3]) + ", " + pov(c[0]);
+        } else {
+          // POV-Ray's plane is {normal, d} with normal . x = d.
+          geometry = "plane {\n  " + pov(pl.normal()) + ", " + num(pl.normal().dot(pl.point()));
+        }
+        break;
+      }
+      case ShapeKind::kMesh: {
+        // mesh2 with the same triangles (flat: the OBJ's normals are not carried over).
+        const TriangleMesh& m = static_cast<const MeshShape&>(shape).mesh();
+        std::ostringstream g;
+        g << "mesh2 {\n  vertex_vectors { " << m.positions.size();
+        for (const Vec3& p : m.positions) g << ",\n    " << pov(p);
+        g << " }\n  face_indices { " << m.triangles.size();
+        for (const auto& t : m.triangles) g << ",\n    <" << t[0] << ", " << t[1] << ", " << t[2] << ">";
+        g << " }";
+        geometry = g.str();
+        if (!m.normals.empty()) note(label + ": mesh exported flat (its vertex normals are not carried over)");
+        break;
+      }
+      case ShapeKind::kMandelbulb:
+        o << "// " << label << ": a Mandelbulb: POV-Ray has no distance-estimated fractal primitive; skipped.\n\n";
+        note(label + ": Mandelbulb skipped (no POV-Ray primitive)");
+        continue;
+      case ShapeKind::kOther:
+        o << "// " << label << ": a shape of unknown type; skipped.\n\n";
+        note(label + ": unknown shape skipped");
+        continue;
     }
     o << "// " << label << ", material '" << mat.name << "'";
     if (!comment.empty()) o << ": " << comment;

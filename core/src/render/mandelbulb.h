@@ -38,6 +38,7 @@ class MandelbulbShape final : public Shape {
   // surface starts outside the threshold shell.
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   Bounds bounds() const override;
+  ShapeKind kind() const override { return ShapeKind::kMandelbulb; }
   const MandelbulbParams& params() const { return params_; }
 
  private:

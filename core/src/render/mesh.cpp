@@ -136,7 +136,8 @@ void transform_mesh(TriangleMesh* mesh, double scale, const Vec3& translate) {
   for (Vec3& p : mesh->positions) p = p * scale + translate;
 }
 
-MeshShape::MeshShape(TriangleMesh mesh) : mesh_(std::move(mesh)) {
+MeshShape::MeshShape(TriangleMesh mesh, MeshSource source)
+    : mesh_(std::move(mesh)), source_(std::move(source)) {
   const int nv = static_cast<int>(mesh_.positions.size());
   const int nn = static_cast<int>(mesh_.normals.size());
   if (mesh_.normal_ids.size() != mesh_.triangles.size()) {

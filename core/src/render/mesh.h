@@ -30,16 +30,28 @@ TriangleMesh load_obj(const std::string& path);
 // scale).
 void transform_mesh(TriangleMesh* mesh, double scale, const Vec3& translate);
 
+// Where a mesh came from, as the scene file describes it: the OBJ path as written there and
+// the transform_mesh applied after loading. Only for the exporters' comments; an empty file
+// means a mesh built in code.
+struct MeshSource {
+  std::string file;
+  double scale = 1;
+  Vec3 translate{0, 0, 0};
+};
+
 class MeshShape final : public Shape {
  public:
   // Builds the BVH. Degenerate (zero-area) triangles are dropped. Throws
   // Error(kInvalidArgument) for an empty mesh or indices out of range.
-  explicit MeshShape(TriangleMesh mesh);
+  explicit MeshShape(TriangleMesh mesh, MeshSource source = {});
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
   bool occludes(const Ray& ray, double t_min, double t_max) const override;
   Bounds bounds() const override { return nodes_.empty() ? Bounds{} : nodes_[0].bounds; }
+  ShapeKind kind() const override { return ShapeKind::kMesh; }
 
-  const TriangleMesh& mesh() const { return mesh_; }  // as given (degenerate triangles too)
+  // As given, transformed (degenerate triangles too); normal_ids has one entry per triangle.
+  const TriangleMesh& mesh() const { return mesh_; }
+  const MeshSource& source() const { return source_; }
   std::size_t triangle_count() const { return order_.size(); }
   std::size_t node_count() const { return nodes_.size(); }
 
@@ -54,6 +66,7 @@ class MeshShape final : public Shape {
   int build(int begin, int end, std::vector<Bounds>& tri_bounds, std::vector<Vec3>& centroids);
 
   TriangleMesh mesh_;
+  MeshSource source_;
   std::vector<int> order_;  // triangle indices, leaves reference ranges of it
   std::vector<Node> nodes_;
 };

@@ -206,9 +206,13 @@ Scene parse_scene(const std::string& text, const std::string& origin, const std:
           o.shape = std::make_shared<PlaneShape>(r.required_vec3("point"), r.vec3("normal", Vec3(0, 0, 1)),
                                                  r.number_or_inf("size", std::numeric_limits<double>::infinity()));
         } else if (type == "mesh") {
-          TriangleMesh mesh = load_obj(resolve(base_dir, r.required_string("file")));
-          transform_mesh(&mesh, r.number("scale", 1), r.vec3("translate", Vec3(0, 0, 0)));
-          o.shape = std::make_shared<MeshShape>(std::move(mesh));
+          MeshSource source;
+          source.file = r.required_string("file");
+          TriangleMesh mesh = load_obj(resolve(base_dir, source.file));
+          source.scale = r.number("scale", source.scale);
+          source.translate = r.vec3("translate", source.translate);
+          transform_mesh(&mesh, source.scale, source.translate);
+          o.shape = std::make_shared<MeshShape>(std::move(mesh), std::move(source));
         } else if (type == "mandelbulb") {
           MandelbulbParams p;
           p.center = r.vec3("center", p.center);
