@@ -22,6 +22,28 @@ foreach(layer BASE SPHERE IO PREFILTER LIGHT RENDER EXPORT)
   endforeach()
 endforeach()
 
+# A text file of src/ embedded at build time: cmake/embed_text.cmake writes a source into the
+# build folder that defines `std::string_view ibl::FUNCTION()` (declared in HEADER, beside the
+# text) returning the file's bytes; it is written again whenever the text or the script changes.
+# The generated source is appended to the list named by `sources_var`.
+function(ibl_embed_text sources_var text header function)
+  get_filename_component(name "${text}" NAME_WE)
+  set(input "${CMAKE_CURRENT_SOURCE_DIR}/src/${text}")
+  set(output "${CMAKE_CURRENT_BINARY_DIR}/generated/${name}.cpp")
+  set(script "${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake")
+  add_custom_command(
+    OUTPUT "${output}"
+    COMMAND "${CMAKE_COMMAND}" "-DINPUT=${input}" "-DOUTPUT=${output}" "-DHEADER=${header}"
+            -DNAMESPACE=ibl "-DFUNCTION=${function}" -P "${script}"
+    DEPENDS "${input}" "${script}"
+    COMMENT "Embedding core/src/${text}"
+    VERBATIM)
+  set(${sources_var} ${${sources_var}} "${output}" PARENT_SCOPE)
+endfunction()
+# The Blender exporter's script body (export/blender_scene_template.h).
+ibl_embed_text(IBL_CORE_SOURCES export/blender_scene_template.py export/blender_scene_template.h
+               blender_scene_template)
+
 add_library(ibl_core STATIC ${IBL_CORE_SOURCES})
 # Public headers (include/ibl/) are what the CLI, the C ABI, the benchmarks and a library user
 # need; internal headers sit beside their sources and are included as "layer/name.h".

@@ -36,6 +36,9 @@
 // The script takes options after `--`: --output PATH.exr, --samples N, --seed S,
 // --no-objects (the world and the floor only), --black-objects, --no-render,
 // --save-blend PATH.
+// The script is the scene's data as Python globals (CAMERA, WORLD, MATERIALS, OBJECTS, SKIPPED,
+// FLOOR, RENDER) followed by core/src/export/blender_scene_template.py verbatim, which the
+// build embeds (core/cmake/embed_text.cmake).
 #pragma once
 
 #include <cstdint>
