@@ -41,7 +41,7 @@
 //    box; a square plane as a `polygon` of its four corners, an infinite one as `plane`; a mesh
 //    as `mesh2` of the tracer's triangles, flat (vertex normals are not carried over: listed in
 //    `notes`). The Mandelbulb has no POV-Ray primitive (an isosurface function cannot
-//    iterate): skipped with a comment and listed in `notes`, as a shape of kind kOther.
+//    iterate): skipped with a comment and listed in `notes`, as is a shape of kind kOther.
 //  - The floor, for differential rendering (DESIGN.md section 3): when `floor` is set and the
 //    scene's floor is enabled, a visible white (floor_albedo) diffuse `plane { y, height }`
 //    with `no_shadow no_reflection no_radiosity`: the objects neither see it in mirrors nor

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "ibl/error.h"
+#include "render/mesh.h"
 
 namespace ibl {
 namespace {
@@ -47,6 +48,20 @@ TEST(SceneFile, ReadsEveryObjectTypeAndTheSettings) {
   EXPECT_FLOAT_EQ(s.materials[1].specular.y, 0.5f);
   ASSERT_EQ(s.objects.size(), 5u);
   EXPECT_EQ(s.objects[1].material, 1);
+  // What the exporters read: each shape's kind and its parameters, as the file gave them.
+  const ShapeKind kinds[] = {ShapeKind::kSphere, ShapeKind::kBox, ShapeKind::kPlane, ShapeKind::kMesh,
+                             ShapeKind::kMandelbulb};
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(s.objects[i].shape->kind(), kinds[i]) << i;
+  const auto& plane = static_cast<const PlaneShape&>(*s.objects[2].shape);
+  EXPECT_EQ(plane.point(), Vec3(0, 3, 0));
+  EXPECT_EQ(plane.normal(), Vec3(0, -1, 0));
+  EXPECT_EQ(plane.half_size(), 2);
+  const auto& mesh = static_cast<const MeshShape&>(*s.objects[3].shape);
+  EXPECT_EQ(mesh.source().file, "tri.obj");
+  EXPECT_EQ(mesh.source().scale, 2);
+  EXPECT_EQ(mesh.source().translate, Vec3(0, 0, 1));
+  ASSERT_EQ(mesh.mesh().positions.size(), 3u);
+  EXPECT_EQ(mesh.mesh().positions[1], Vec3(2, 0, 1));  // moved and scaled once, at parse time
   EXPECT_TRUE(std::isinf(s.floor.occlusion_distance));
   EXPECT_EQ(s.render.samples, 9);
   EXPECT_EQ(s.render.tonemap, Tonemap::kReinhard);
