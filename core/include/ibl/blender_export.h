@@ -70,8 +70,4 @@ struct BlenderExportSettings {
 // a missing or builtin map path, settings out of range, or a shape of kind kOther.
 std::string export_blender_script(const Scene& scene, const BlenderExportSettings& settings);
 
-// The roughness of the Glossy BSDF standing in for the Phong exponent n: (1 / (2n + 1))^(1/4)
-// (0 for a mirror, 1 for n <= 0).
-double phong_exponent_to_roughness(double n);
-
 }  // namespace ibl
