@@ -114,8 +114,3 @@ def parse_lobe(text):
     if not math.isfinite(n) or n < 0:
         raise ValueError("not a Phong exponent: %r" % text)
     return n
-
-
-def phong_levels(lobes):
-    """log4 of the Phong exponents among lobes, sorted ascending (the node group's grid)."""
-    return sorted(math.log(float(x), 4.0) for x in lobes if x not in (DIFFUSE, MIRROR))

@@ -313,33 +313,6 @@ def map_to_world(stages, m, tolerance=1e-10, max_iterations=50):
     raise ValueError("the world's texture mapping has no direction that looks up %r" % (m,))
 
 
-def is_pure_rotation(stages, tol=1e-6):
-    """True if the stages are rotations only (no scale, no translation, no axis swaps that
-    mirror): then a sun's size and shape are kept by the mapping."""
-    probes = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    try:
-        cols = []
-        for p in probes:
-            v = tuple(p)
-            for st in stages:
-                v = apply_stage(st, v)
-            cols.append(v)
-        origin = (0.0, 0.0, 0.0)
-        for st in stages:
-            origin = apply_stage(st, origin)
-    except ValueError:
-        return False
-    if norm(origin) > tol:
-        return False
-    m = transpose(tuple(cols))
-    mt_m = mat_mul(transpose(m), m)
-    for i in range(3):
-        for j in range(3):
-            if abs(mt_m[i][j] - (1.0 if i == j else 0.0)) > tol:
-                return False
-    return det(m) > 0
-
-
 # --- the Sun lamp ----------------------------------------------------------------------------
 
 def sun_lamp_euler(direction):
@@ -358,19 +331,3 @@ def lamp_direction(euler):
     """The direction toward the light of a lamp with this XYZ Euler: its local +Z in world."""
     r = euler_xyz(euler)
     return (r[0][2], r[1][2], r[2][2])
-
-
-# --- equirect (Blender convention, DESIGN.md section 3) --------------------------------------
-
-def direction_to_uv(d):
-    x, y, z = normalize(d)
-    u = 0.5 - math.atan2(y, x) / (2.0 * math.pi)
-    v = 0.5 + math.asin(max(-1.0, min(1.0, z))) / math.pi
-    return u % 1.0, v
-
-
-def uv_to_direction(u, v):
-    phi = (0.5 - u) * 2.0 * math.pi
-    lat = (v - 0.5) * math.pi
-    c = math.cos(lat)
-    return (c * math.cos(phi), c * math.sin(phi), math.sin(lat))

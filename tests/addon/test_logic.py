@@ -132,30 +132,11 @@ class RotationTest(unittest.TestCase):
                 back = rotation.world_to_map(stages, d)
                 self.assertLess(rotation.angle_between(back, m), 1e-7, (stages, m, d))
 
-    def test_pure_rotation(self):
-        self.assertTrue(rotation.is_pure_rotation([]))
-        self.assertTrue(rotation.is_pure_rotation(
-            [{"kind": "mapping", "type": "TEXTURE", "rotation": (0.4, 0.1, -2.0)}]))
-        self.assertFalse(rotation.is_pure_rotation(
-            [{"kind": "mapping", "type": "POINT", "scale": (1, 2, 1)}]))
-        self.assertFalse(rotation.is_pure_rotation(
-            [{"kind": "mapping", "type": "POINT", "location": (0, 0, 0.5)}]))
-
     def test_sun_lamp(self):
         rng = random.Random(3)
         for d in [(0, 0, 1), (0, 0, -1), (1, 0, 0), (0, -1, 0)] + [rand_unit(rng) for _ in range(20)]:
             e = rotation.sun_lamp_euler(d)
             self.assertVec(rotation.lamp_direction(e), rotation.normalize(d))
-
-    def test_equirect(self):
-        # DESIGN.md section 3: +X at the centre, +Y at u = 0.25, +Z at the top (v = 1)
-        self.assertVec(rotation.direction_to_uv((1, 0, 0)), (0.5, 0.5))
-        self.assertVec(rotation.direction_to_uv((0, 1, 0)), (0.25, 0.5))
-        self.assertAlmostEqual(rotation.direction_to_uv((0, 0, 1))[1], 1.0)
-        rng = random.Random(5)
-        for _ in range(20):
-            d = rand_unit(rng)
-            self.assertVec(rotation.uv_to_direction(*rotation.direction_to_uv(d)), d)
 
 
 def graph(nodes, links):
