@@ -404,16 +404,22 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
     pm.report.reason = reason;
     if (settings.verify) {
       verify(shared, pm);
-      // Auto refines what the check shows is not enough: double the width while it helps.
+      // Auto refines what the check shows is not enough: double the width while it helps,
+      // and keep the finer map only if it measured lower (else the coarser one stays).
       while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
              pm.report.width * 2 <= auto_max_width && lobe.kind != Lobe::Kind::kMirror) {
         const double before = pm.report.measured_max;
         PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
         finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);
         verify(shared, finer);
-        const bool better = finer.report.measured_max < before;
+        if (!(finer.report.measured_max < before)) {
+          pm.report.reason += "; width " + std::to_string(finer.report.width) + " measured " +
+                              std::to_string(finer.report.measured_max) + ", no better: kept width " +
+                              std::to_string(pm.report.width);
+          break;
+        }
+        reason = finer.report.reason;
         pm = std::move(finer);
-        if (!better) break;
       }
     }
     if (progress && !progress((static_cast<double>(i) + 1.0) / total)) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -38,11 +39,12 @@ TEST(Prefilter, FurnaceEveryMethodExponentAndSize) {
       s.verify = false;
       s.samples = 16;
       for (const PrefilteredMap& pm : prefilter(m, lobes, s)) {
+        double dev = 0;
         for (int y = 0; y < pm.map.height(); ++y)
           for (int x = 0; x < pm.map.width(); ++x)
-            for (int k = 0; k < 3; ++k)
-              ASSERT_NEAR(pm.map.at(x, y)[k], c[k], 1e-4 * c[k])
-                  << method_name(method) << " " << pm.lobe.name() << " width " << width;
+            for (int k = 0; k < 3; ++k) dev = std::max(dev, std::fabs(pm.map.at(x, y)[k] / c[k] - 1.0));
+        // Float rounding of the normalised sums: measured at most 3.6e-7 (3 ulps).
+        ASSERT_LE(dev, 1e-6) << method_name(method) << " " << pm.lobe.name() << " width " << width;
       }
     }
   }
@@ -63,13 +65,15 @@ TEST(Prefilter, HalfSkyDiffuseEveryMethod) {
       const Vec3 n(std::cos(el) * std::cos(0.3 * i), std::cos(el) * std::sin(0.3 * i), std::sin(el));
       worst = std::max(worst, std::fabs(pm.map.lookup(n).x - 0.5 * (1.0 + n.z)));
     }
-    // Sampled: within the noise it reports for itself (and that is below 10%); the others
-    // are quadrature plus read-back (~1/H).
+    std::printf("[ measured ] half sky, %s: max |error| %.2e\n", method_name(method), worst);
+    // Sampled: each sample of the half sky is 0 or 1, so the mean of s.samples of them has a
+    // standard deviation of at most 0.5 / sqrt(samples) (0.031 at 256): the stratified
+    // samples stay within one such deviation (measured 2.4e-2). The others are quadrature
+    // plus bilinear read-back at 64 x 32 (measured 4.7e-4 to 6.0e-4).
     if (method == Method::kSampled) {
-      EXPECT_LT(pm.report.expected_error, 0.1);
-      EXPECT_LT(worst, pm.report.expected_error) << method_name(method);
+      EXPECT_LT(worst, 0.5 / std::sqrt(static_cast<double>(s.samples))) << method_name(method);
     } else {
-      EXPECT_LT(worst, 3e-3) << method_name(method);
+      EXPECT_LT(worst, 1e-3) << method_name(method);
     }
   }
 }
@@ -97,8 +101,10 @@ TEST(Prefilter, BrightTexelIsTheClosedFormLobe) {
           const double t = std::max(0.0, pm.map.texel_direction(x, y).dot(w0));
           worst = std::max(worst, std::fabs(pm.map.at(x, y).x - energy * (n + 1) / kTwoPi * std::pow(t, n)));
         }
-      // The texel is a small square, not a point: its spread over 0.7 deg is the difference.
-      EXPECT_LT(worst / peak, n > 100 ? 0.02 : 2e-3) << method_name(method) << " n " << n;
+      // The texel is a small square, not a point: its spread over 0.7 deg is the difference,
+      // measured at most 7.4e-6 of the peak (exact and pyramid, n = 1 to 200).
+      std::printf("[ measured ] bright texel %s n %g: %.2e of the peak\n", method_name(method), n, worst / peak);
+      EXPECT_LT(worst / peak, 2e-5) << method_name(method) << " n " << n;
     }
   }
 }
@@ -131,6 +137,50 @@ TEST(Prefilter, MeasuredErrorIsAgainstAnIndependentExactSum) {
     }
   EXPECT_GT(pm.report.measured_max, 0.5 * worst / peak);
   EXPECT_GT(pm.report.measured_max, 0.01);  // 32 texels cannot hold an n = 64 highlight
+}
+
+TEST(Prefilter, AutoKeepsTheCoarserMapWhenTheFinerMeasuresNoBetter) {
+  // The method's own error is forced above the tolerance (the pyramid sums its coarsest
+  // level, sh keeps band 1 only) on a map with a sharp edge, so a finer output cannot bring it down: auto doubles the
+  // width once, measures no gain, and must keep the map it had. Replayed here at fixed
+  // widths, each measured by the same check (deterministic: same probes for the same map).
+  // A sharp tilted edge (no bright spots to split off): neither band 1 nor 45-degree
+  // texels hold it.
+  const Vec3 axis = Vec3(1.0, 0.5, 2.0).normalized();
+  const EnvMap sky = filled(256, 128, [&](const Vec3& d) { return d.dot(axis) > 0.3 ? Rgb(1, 1, 1) : Rgb(0.05f, 0.05f, 0.05f); });
+  PrefilterSettings s;
+  s.tolerance = 0.05;  // a start width below the largest auto allows (twice the source's)
+  s.source_level = 99;
+  s.sh_bands = 1;
+  s.probes = 64;
+  const Lobe lobe = Lobe::phong(16);
+  const PrefilteredMap got = prefilter(sky, {lobe}, s).front();
+  ASSERT_TRUE(got.report.verified);
+  PrefilterSettings first = s;
+  first.verify = false;
+  const int w0 = prefilter(sky, {lobe}, first).front().report.width;
+  PrefilterSettings fixed = s;
+  fixed.method = got.report.method;
+  double best = 1e30;
+  int best_width = 0;
+  bool refused = false;  // a doubling measured no better
+  ASSERT_LT(w0, 512);
+  for (int w = w0; w <= 512; w *= 2) {
+    fixed.width = w;
+    const double m = prefilter(sky, {lobe}, fixed).front().report.measured_max;
+    std::printf("[ measured ] %s width %d: max %.5f of the peak\n", method_name(fixed.method), w, m);
+    EXPECT_LE(got.report.measured_max, m) << "auto kept a map that measured worse than width " << w;
+    if (!(m < best)) {
+      refused = true;
+      break;
+    }
+    best = m;
+    best_width = w;
+    if (m <= s.tolerance) break;
+  }
+  ASSERT_TRUE(refused) << "the case no longer exercises a doubling that does not help";
+  EXPECT_EQ(got.report.width, best_width) << got.report.reason;
+  EXPECT_EQ(got.report.measured_max, best);
 }
 
 TEST(Prefilter, RejectsAbsurdSettings) {
