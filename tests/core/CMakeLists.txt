@@ -15,7 +15,8 @@ set(CORE_TEST_SOURCES
   light/shadow_catcher_test.cpp light/sky_test.cpp
   render/shape_test.cpp render/mesh_test.cpp render/scene_file_test.cpp render/tracer_test.cpp
   render/stability_test.cpp)
-set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp)
+set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp
+  light/light_data_test.cpp)
 
 add_executable(core_tests ${CORE_TEST_SOURCES})
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -360,7 +360,7 @@ TEST(LoadPaths, MissingFile) {
 TEST(LoadPaths, Directory) { expect_load_error(IBL_TEST_DATA_DIR, ibl::ErrorCode::kFileUnreadable); }
 
 TEST(LoadPaths, DeviceIsRefusedNotReadForever) {
-  if (!fs::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero";
+  ASSERT_TRUE(fs::exists("/dev/zero")) << "a device file is part of this test: /dev/zero is missing";
   expect_load_error("/dev/zero", ibl::ErrorCode::kFileUnreadable);
 }
 

@@ -5,27 +5,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "ibl/error.h"
 #include "prefilter/exact.h"
 #include "sphere/frame.h"
-#include "ibl/image_io.h"
 #include "sphere/rng.h"
 #include "ibl/sky.h"
+#include "light/hybrid_accuracy.h"
+#include "test_helpers.h"
 
 namespace ibl {
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
-
-#ifdef IBL_BLENDER_DATA_DIR
-const std::string kWorldDir = IBL_BLENDER_DATA_DIR;
-#else
-const std::string kWorldDir = "/usr/share/blender/datafiles/studiolights/world";
-#endif
+using test::Accuracy;
+using test::kDeg;
+using test::measure;
 
 // The cap integral by quadrature, independent of the closed form: in polar coordinates
 // (t, psi) around the cap's centre, n . w = cos t cos b + sin t sin b cos psi = A + B cos psi,
@@ -155,53 +151,6 @@ TEST(Hybrid, DiskIrradianceAgainstTheTexelSum) {
   }
 }
 
-struct Accuracy {
-  double mean = 0, max = 0;  // |error| / peak, worst channel
-  int probes = 0;
-};
-
-// Hybrid against the exact texel sum of the original map at `count` uniform directions,
-// 60 directions across the sun's terminator and the sun's own direction. Errors per channel
-// relative to that channel's largest reference value.
-Accuracy measure(const EnvMap& map, const SunAnalysis& a, const HybridIrradiance& h, int count) {
-  std::vector<Vec3> dirs;
-  Pcg32 rng(2024);
-  for (int i = 0; i < count; ++i) {
-    const double z = 2.0 * rng.next_double() - 1.0, phi = kTwoPi * rng.next_double();
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
-  }
-  for (const BrightRegion& r : a.regions) dirs.push_back(r.light.direction);
-  if (a.has_sun) {
-    const Frame f = make_frame(a.sun.direction);
-    for (int i = 0; i < 60; ++i) {
-      const double beta = kPi / 2 + ((i % 10) - 4.5) * 0.4 * std::max(a.sun.half_angle, 0.5 * kDeg);
-      const double psi = (i / 10) * kTwoPi / 6 + 0.3;
-      dirs.push_back(f.to_world(Vec3(std::sin(beta) * std::cos(psi), std::sin(beta) * std::sin(psi), std::cos(beta))));
-    }
-  }
-  std::vector<Rgb> ref, got;
-  double peak[3] = {0, 0, 0};
-  for (const Vec3& d : dirs) {
-    ref.push_back(convolve_exact_at(map, Lobe::diffuse(), d));
-    got.push_back(h.at(d));
-    for (int k = 0; k < 3; ++k) peak[k] = std::max(peak[k], static_cast<double>(ref.back()[k]));
-  }
-  Accuracy acc;
-  acc.probes = static_cast<int>(dirs.size());
-  for (int k = 0; k < 3; ++k) {
-    double sum = 0, worst = 0;
-    for (std::size_t i = 0; i < dirs.size(); ++i) {
-      const double e = std::abs(static_cast<double>(got[i][k]) - ref[i][k]) / peak[k];
-      sum += e;
-      worst = std::max(worst, e);
-    }
-    acc.mean = std::max(acc.mean, sum / static_cast<double>(dirs.size()));
-    acc.max = std::max(acc.max, worst);
-  }
-  return acc;
-}
-
 TEST(Hybrid, SyntheticSkies) {
   for (double alpha_deg : {0.5, 3.0, 10.0}) {
     SkyParams p = default_sky_params();
@@ -237,30 +186,6 @@ TEST(Hybrid, WithoutASunItIsTheDiffuseMap) {
   EXPECT_EQ(r.at(3, 2).y, h.at(r.texel_direction(3, 2)).y);
   EXPECT_THROW(make_hybrid_irradiance(SunAnalysis()), Error);
 }
-
-class HybridData : public ::testing::TestWithParam<const char*> {};
-
-// DESIGN.md section 4 gives SH9 on these maps 0.5-3.3% mean and 1.7-11.6% max error of the
-// peak; the hybrid must stay within 0.5% mean and 1% max on every one of them.
-TEST_P(HybridData, AgainstTheExactTexelSum) {
-  const std::string name = GetParam();
-  const std::string path = kWorldDir + "/" + name + ".exr";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found (blender-data)";
-  const EnvMap map = load_envmap(path).map;
-  const SunAnalysis a = analyze_sun(map);
-  const HybridIrradiance h = make_hybrid_irradiance(a);
-  const Accuracy acc = measure(map, a, h, 240);
-  std::printf("[ hybrid   ] %-9s sun %-3s probes %d  mean %.4f%%  max %.4f%% of peak  (residual: %s)\n",
-              name.c_str(), a.has_sun ? "yes" : "no", acc.probes, 100 * acc.mean, 100 * acc.max,
-              h.report.detail.c_str());
-  EXPECT_LE(acc.mean, 0.005) << name;
-  EXPECT_LE(acc.max, 0.01) << name;
-}
-
-INSTANTIATE_TEST_SUITE_P(BlenderData, HybridData,
-                         ::testing::Values("city", "courtyard", "forest", "interior", "night", "studio",
-                                           "sunrise", "sunset"),
-                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
 }  // namespace
 }  // namespace ibl

@@ -5,48 +5,23 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "ibl/equirect.h"
 #include "ibl/error.h"
-#include "ibl/image_io.h"
 #include "sphere/rng.h"
 #include "ibl/sky.h"
+#include "test_helpers.h"
 
 namespace ibl {
 namespace {
 
-constexpr double kDeg = kPi / 180.0;
-
-#ifdef IBL_BLENDER_DATA_DIR
-const std::string kWorldDir = IBL_BLENDER_DATA_DIR;
-#else
-const std::string kWorldDir = "/usr/share/blender/datafiles/studiolights/world";
-#endif
-
-Vec3 from_az_el(double az_deg, double el_deg) {
-  const double az = az_deg * kDeg, el = el_deg * kDeg;
-  return Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-}
-
-double angle_deg(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).length(), a.dot(b)) / kDeg;
-}
-
-// Solid-angle sum of a map per channel, in double, independent of the library's sums.
-std::array<double, 3> power(const EnvMap& m) {
-  std::array<double, 3> p{0, 0, 0};
-  for (int y = 0; y < m.height(); ++y) {
-    const double om = texel_solid_angle(m.width(), m.height(), y);
-    for (int x = 0; x < m.width(); ++x) {
-      for (int k = 0; k < 3; ++k) p[k] += m.at(x, y)[k] * om;
-    }
-  }
-  return p;
-}
+using test::angle_deg;
+using test::from_az_el;
+using test::kDeg;
+using test::power;
 
 EnvMap constant_map(int w, int h, Rgb c) {
   EnvMap m(w, h);
@@ -350,77 +325,6 @@ TEST(Sun, SmallMaps) {
 }
 
 // --- blender-data -----------------------------------------------------------------------
-
-struct MapExpectation {
-  const char* name;
-  bool has_sun;
-};
-
-// The decisions of the default settings (SunSettings) on the eight panoramas. sunrise's sun
-// carries 59% of the power (DESIGN.md section 4) and courtyard has no sun in view (its
-// brightest patch is sunlit wall and ground, 19 deg of spread); the others: city's sun,
-// interior's and night's lamps and studio's brightest softbox are compact and deliver over
-// a third of the irradiance at their normals; forest's sun glare through the leaves is 8 deg
-// and delivers 24%; sunset's sun delivers 5%.
-const MapExpectation kMaps[] = {{"city", true},   {"courtyard", false}, {"forest", true},
-                                {"interior", true}, {"night", true},      {"studio", true},
-                                {"sunrise", true},  {"sunset", false}};
-
-class SunData : public ::testing::TestWithParam<MapExpectation> {};
-
-TEST_P(SunData, DecisionAndEnergyConservation) {
-  const MapExpectation& e = GetParam();
-  const std::string path = kWorldDir + "/" + e.name + ".exr";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found (blender-data)";
-  const EnvMap map = load_envmap(path).map;
-  const SunAnalysis a = analyze_sun(map);
-  EXPECT_EQ(a.has_sun, e.has_sun) << e.name << ": " << a.reason;
-  // Residual + sun = input within 0.1% per channel (in fact to float rounding).
-  const auto in = power(map), res = power(a.residual);
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(res[k] + a.sun.irradiance[k], in[k], 1e-3 * in[k]) << e.name << " channel " << k;
-    EXPECT_NEAR(res[k] + a.sun.irradiance[k], in[k], 1e-5 * in[k]) << e.name << " channel " << k;
-  }
-  for (int y = 0; y < map.height(); ++y) {
-    for (int x = 0; x < map.width(); ++x) {
-      for (int k = 0; k < 3; ++k) {
-        ASSERT_TRUE(std::isfinite(a.residual.at(x, y)[k]) && a.residual.at(x, y)[k] >= 0.0f) << e.name;
-      }
-    }
-  }
-  if (!a.has_sun) {
-    EXPECT_EQ(a.sun_index, -1);
-    return;
-  }
-  const BrightRegion& r = a.regions[static_cast<std::size_t>(a.sun_index)];
-  EXPECT_GE(r.share, 0.2);
-  EXPECT_LE(r.light.half_angle, 15.0 * kDeg);
-  EXPECT_LE(r.spread_half_angle, 15.0 * kDeg);
-  for (int k = 0; k < 3; ++k) EXPECT_GT(a.sun.irradiance[k], 0.0f) << e.name;
-}
-
-TEST(SunSunrise, SunIsWhereTheMapIsBrightest) {
-  const std::string path = kWorldDir + "/sunrise.exr";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found (blender-data)";
-  const EnvMap map = load_envmap(path).map;
-  const SunAnalysis a = analyze_sun(map);
-  ASSERT_TRUE(a.has_sun);
-  // DESIGN.md section 4: the sun carries 59% of the power.
-  EXPECT_NEAR(luminance(a.sun.irradiance) / luminance(a.input_power), 0.6, 0.03);
-  EXPECT_GT(a.regions[0].share, 0.6);
-  EXPECT_LT(a.sun.half_angle, 1.0 * kDeg);
-  int bx = 0, by = 0;
-  for (int y = 0; y < map.height(); ++y)
-    for (int x = 0; x < map.width(); ++x)
-      if (luminance(map.at(x, y)) > luminance(map.at(bx, by))) bx = x, by = y;
-  EXPECT_LT(angle_deg(a.sun.direction, map.texel_direction(bx, by)), 1.0);
-  EXPECT_GT(a.sun.direction.z, 0.0);  // above the horizon
-}
-
-INSTANTIATE_TEST_SUITE_P(BlenderData, SunData, ::testing::ValuesIn(kMaps),
-                         [](const ::testing::TestParamInfo<MapExpectation>& p) {
-                           return std::string(p.param.name);
-                         });
 
 }  // namespace
 }  // namespace ibl

@@ -17,7 +17,7 @@ namespace ibl {
 namespace {
 
 TEST(StabilityData, SunSplitRemovesShRinging) {
-  const EnvMap map = load_envmap(test::blender_data_path("sunrise")).map;
+  const EnvMap map = test::load_blender_data("sunrise");
   const SunAnalysis a = analyze_sun(map);
   ASSERT_TRUE(a.has_sun);
   PrefilterSettings ps;

@@ -1,0 +1,39 @@
+// Small helpers that several core tests share: angles in degrees, directions by azimuth and
+// elevation, and per-channel solid-angle sums written out independently of the library's.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "ibl/envmap.h"
+#include "ibl/equirect.h"
+#include "ibl/types.h"
+
+namespace ibl::test {
+
+constexpr double kDeg = kPi / 180.0;
+
+// World direction (Z up) at azimuth az (from +X toward +Y) and elevation el, in degrees.
+inline Vec3 from_az_el(double az_deg, double el_deg) {
+  const double az = az_deg * kDeg, el = el_deg * kDeg;
+  return Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+}
+
+// Angle between two vectors in degrees, accurate for small angles.
+inline double angle_deg(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).length(), a.dot(b)) / kDeg;
+}
+
+// Solid-angle sum of a map per channel, in double.
+inline std::array<double, 3> power(const EnvMap& m) {
+  std::array<double, 3> p{0, 0, 0};
+  for (int y = 0; y < m.height(); ++y) {
+    const double om = texel_solid_angle(m.width(), m.height(), y);
+    for (int x = 0; x < m.width(); ++x) {
+      for (int k = 0; k < 3; ++k) p[k] += m.at(x, y)[k] * om;
+    }
+  }
+  return p;
+}
+
+}  // namespace ibl::test
