@@ -39,31 +39,16 @@ struct Errors {
 
 Errors compare(const std::vector<Rgb>& ours, const ReferenceResult& ref, const Scene& scene) {
   Errors e;
-  const int w = ref.width, h = ref.height;
-  const std::size_t n_obj = scene.objects.size();
-  std::vector<double> sum(n_obj, 0), sum_ref(n_obj, 0);
-  for (int y = 1; y + 1 < h; ++y) {
-    for (int x = 1; x + 1 < w; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      const int id = ref.object[i];
-      if (id < 0) continue;
-      bool interior = true;
-      for (int dy = -1; dy <= 1 && interior; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (ref.object[(y + dy) * w + x + dx] != id) interior = false;
-      if (!interior) continue;
-      sum[id] += std::abs(luminance(ours[i]) - luminance(ref.linear[i]));
-      sum_ref[id] += luminance(ref.linear[i]);
-      ++e.sphere_pixels;
-    }
+  RegionError all;
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    const RegionError r = region_error(ours, ref, static_cast<int>(k));
+    e.per_sphere.push_back(r.relative());
+    all.abs_diff += r.abs_diff;
+    all.reference += r.reference;
+    all.pixels += r.pixels;
   }
-  double all = 0, all_ref = 0;
-  for (std::size_t k = 0; k < n_obj; ++k) {
-    e.per_sphere.push_back(sum_ref[k] > 0 ? sum[k] / sum_ref[k] : 0);
-    all += sum[k];
-    all_ref += sum_ref[k];
-  }
-  e.spheres = all_ref > 0 ? all / all_ref : 0;
+  e.spheres = all.relative();
+  e.sphere_pixels = all.pixels;
   return e;
 }
 

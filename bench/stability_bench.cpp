@@ -39,23 +39,6 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Mean |a - b| / b of luminance over pixels whose 3x3 neighbourhood is object `id`.
-double region_error(const std::vector<Rgb>& a, const ReferenceResult& ref, int id) {
-  double num = 0, den = 0;
-  for (int y = 1; y + 1 < ref.height; ++y)
-    for (int x = 1; x + 1 < ref.width; ++x) {
-      bool in = true;
-      for (int dy = -1; dy <= 1 && in; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (ref.object[(y + dy) * ref.width + x + dx] != id) in = false;
-      if (!in) continue;
-      const std::size_t i = static_cast<std::size_t>(y) * ref.width + x;
-      num += std::abs(luminance(a[i]) - luminance(ref.linear[i]));
-      den += luminance(ref.linear[i]);
-    }
-  return den > 0 ? num / den : 0;
-}
-
 void concave_box(FILE* md, const std::string& examples) {
   Scene s = load_scene(examples + "/open_box.json");
   s.camera.width = 160;
@@ -83,8 +66,9 @@ void concave_box(FILE* md, const std::string& examples) {
     const auto t0 = Clock::now();
     const Lighting light = prepare_lighting(sky, t, lo);
     const RenderResult r = render(t, light);
-    std::fprintf(md, "| %s | %.2f s | %.2f%% | %.2f%% |\n", v.name, since(t0),
-                 100 * region_error(r.linear, ref, 0), 100 * region_error(r.linear, ref, 1));
+    const double box = region_error(r.linear, ref, 0).relative();
+    const double ball = region_error(r.linear, ref, 1).relative();
+    std::fprintf(md, "| %s | %.2f s | %.2f%% | %.2f%% |\n", v.name, since(t0), 100 * box, 100 * ball);
     std::fflush(md);
   }
   std::fprintf(md, "\nPlain IBL lights the inner walls and the ball with the whole sky, which the walls "

@@ -49,4 +49,20 @@ ReferenceResult render_reference(const Scene& scene, const EnvMap& input,
                                  const ReferenceSettings& settings = {},
                                  const ProgressFn& progress = {});
 
+// How far a picture of the same scene and size is from the reference over one object: the
+// pixels whose 3x3 neighbourhood the reference's centre rays all see as object `id` (edge
+// pixels, which mix the object with what lies behind it, are left out; so is the picture's
+// one-pixel border). The sums of luminance are kept so that regions can be pooled: add the
+// sums of several objects, then take relative().
+struct RegionError {
+  double abs_diff = 0;   // sum of |L(picture) - L(reference)| over the region
+  double reference = 0;  // sum of L(reference) over the region
+  int pixels = 0;
+  // Mean |L - L_ref| / mean L_ref; 0 for an empty or black region.
+  double relative() const { return reference > 0 ? abs_diff / reference : 0.0; }
+};
+
+// Throws kInvalidArgument if `picture` does not have the reference's pixel count.
+RegionError region_error(const std::vector<Rgb>& picture, const ReferenceResult& reference, int id);
+
 }  // namespace ibl

@@ -202,4 +202,30 @@ ReferenceResult render_reference(const Scene& scene, const EnvMap& input,
   return out;
 }
 
+RegionError region_error(const std::vector<Rgb>& picture, const ReferenceResult& reference, int id) {
+  const int w = reference.width, h = reference.height;
+  if (picture.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h) ||
+      reference.object.size() != picture.size() || reference.linear.size() != picture.size()) {
+    throw Error(ErrorCode::kInvalidArgument, "region_error: the picture and the reference differ in size");
+  }
+  const auto object_at = [&](int x, int y) {
+    return reference.object[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)];
+  };
+  RegionError e;
+  for (int y = 1; y + 1 < h; ++y) {
+    for (int x = 1; x + 1 < w; ++x) {
+      bool inside = true;
+      for (int dy = -1; dy <= 1 && inside; ++dy)
+        for (int dx = -1; dx <= 1 && inside; ++dx) inside = object_at(x + dx, y + dy) == id;
+      if (!inside) continue;
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      const double ref = luminance(reference.linear[i]);
+      e.abs_diff += std::abs(luminance(picture[i]) - ref);
+      e.reference += ref;
+      ++e.pixels;
+    }
+  }
+  return e;
+}
+
 }  // namespace ibl

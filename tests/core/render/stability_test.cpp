@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ibl/error.h"
 #include "ibl/image_io.h"
 #include "ibl/reference_tracer.h"
 #include "ibl/scene_file.h"
@@ -15,21 +16,29 @@
 namespace ibl {
 namespace {
 
-// Mean |a - ref| / ref of luminance over pixels whose 3x3 neighbourhood is object `id`.
-double region_error(const std::vector<Rgb>& a, const ReferenceResult& ref, int id) {
-  double num = 0, den = 0;
-  for (int y = 1; y + 1 < ref.height; ++y)
-    for (int x = 1; x + 1 < ref.width; ++x) {
-      bool in = true;
-      for (int dy = -1; dy <= 1 && in; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (ref.object[(y + dy) * ref.width + x + dx] != id) in = false;
-      if (!in) continue;
-      const std::size_t i = static_cast<std::size_t>(y) * ref.width + x;
-      num += std::abs(luminance(a[i]) - luminance(ref.linear[i]));
-      den += luminance(ref.linear[i]);
-    }
-  return den > 0 ? num / den : 0;
+TEST(RegionError, OnlyPixelsWhoseNeighbourhoodIsTheObject) {
+  // 5 x 4 pixels: object 0 fills columns 0-3, column 4 is the background. The interior
+  // pixels of object 0 are (1, 1), (2, 1), (1, 2), (2, 2); (3, y) touches the background.
+  ReferenceResult ref;
+  ref.width = 5;
+  ref.height = 4;
+  ref.object.assign(20, 0);
+  ref.linear.assign(20, Rgb(2, 2, 2));
+  for (int y = 0; y < 4; ++y) ref.object[static_cast<std::size_t>(y) * 5 + 4] = ReferenceResult::kBackground;
+  std::vector<Rgb> picture(20, Rgb(2, 2, 2));
+  picture[1 * 5 + 1] = Rgb(3, 3, 3);  // interior: counted, |3 - 2| = 1
+  picture[2 * 5 + 2] = Rgb(1, 1, 1);  // interior: counted, |1 - 2| = 1
+  picture[1 * 5 + 3] = Rgb(9, 9, 9);  // edge of the object: left out
+  picture[0 * 5 + 1] = Rgb(9, 9, 9);  // the border row: left out
+  const RegionError e = region_error(picture, ref, 0);
+  EXPECT_EQ(e.pixels, 4);
+  EXPECT_NEAR(e.abs_diff, 2.0, 1e-12);
+  EXPECT_NEAR(e.reference, 8.0, 1e-12);
+  EXPECT_NEAR(e.relative(), 0.25, 1e-12);
+  EXPECT_EQ(region_error(picture, ref, 1).pixels, 0);
+  EXPECT_EQ(region_error(picture, ref, 1).relative(), 0.0);
+  picture.pop_back();
+  EXPECT_THROW(region_error(picture, ref, 0), Error);
 }
 
 TEST(Stability, SecondaryRaysFixTheConcaveBox) {
@@ -48,10 +57,10 @@ TEST(Stability, SecondaryRaysFixTheConcaveBox) {
   lo.verify = false;
   const Lighting light = prepare_lighting(sky, s, lo);
   s.render.samples = 4;
-  const double plain = region_error(render(s, light).linear, ref, 0);
+  const double plain = region_error(render(s, light).linear, ref, 0).relative();
   s.render.secondary_rays = true;
   s.render.secondary_samples = 32;
-  const double bounced = region_error(render(s, light).linear, ref, 0);
+  const double bounced = region_error(render(s, light).linear, ref, 0).relative();
   std::printf("open box: plain IBL %.2f%%, secondary rays %.2f%% against the path tracer\n",
               100 * plain, 100 * bounced);
   EXPECT_GT(plain, 0.03);  // the failure is real
