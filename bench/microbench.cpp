@@ -1,12 +1,30 @@
 // Google Benchmark timings of the hot loops on the built-in sky (1024 x 512).
 #include <benchmark/benchmark.h>
 
+#include <random>
+
 #include "prefilter/exact.h"
+#include "prefilter/sh.h"
+#include "prefilter/zonal.h"
 #include "ibl/prefilter.h"
 #include "ibl/sky.h"
 #include "ibl/stats.h"
 
 namespace {
+
+// Coefficients uniform in [-1, 1) per channel up to `band` (a smooth test map when rendered).
+ibl::ShCoeffs random_coeffs(int band, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ibl::ShCoeffs c(band);
+  for (auto& v : c.c) v = ibl::ShRgb(u(rng), u(rng), u(rng));
+  return c;
+}
+
+const ibl::EnvMap& sh_source() {
+  static const ibl::EnvMap m = ibl::sh_render(random_coeffs(8, 1), 1024, 512);
+  return m;
+}
 
 const ibl::EnvMap& sky() {
   static const ibl::EnvMap m = ibl::make_sky(1024, 512);
@@ -40,5 +58,30 @@ void BM_ExactDiffuse128(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ibl::convolve_exact(sky(), ibl::Lobe::diffuse(), 128, 64));
 }
 BENCHMARK(BM_ExactDiffuse128)->Unit(benchmark::kMillisecond);
+
+// SH projection of a 1024 x 512 map up to band L: the low bands of irradiance up to the
+// high bands the prefilter uses for sharp Phong lobes (about 170).
+void BM_ShProject(benchmark::State& state) {
+  const int lmax = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(ibl::sh_project(sh_source(), lmax));
+}
+BENCHMARK(BM_ShProject)->Arg(2)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Arg(165)->Unit(benchmark::kMillisecond);
+
+// SH rendering of band-8 irradiance to 128 x 64 (the diffuse map's size).
+void BM_ShRenderIrradiance(benchmark::State& state) {
+  const ibl::ShCoeffs c = random_coeffs(8, 1);
+  const ibl::ShFilter f{ibl::irradiance_factors(8), ibl::ShWindow::kNone, 0.0};
+  for (auto _ : state) benchmark::DoNotOptimize(ibl::sh_render(c, 128, 64, f));
+}
+BENCHMARK(BM_ShRenderIrradiance)->Unit(benchmark::kMillisecond);
+
+// SH rendering at band 165 (a Phong lobe of n = 3000) to widths 512 to 2048.
+void BM_ShRenderHighBand(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0));
+  const ibl::ShCoeffs c = random_coeffs(165, 2);
+  const ibl::ShFilter f{ibl::phong_factors(3000.0, 165), ibl::ShWindow::kNone, 0.0};
+  for (auto _ : state) benchmark::DoNotOptimize(ibl::sh_render(c, w, w / 2, f));
+}
+BENCHMARK(BM_ShRenderHighBand)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond);
 
 }  // namespace

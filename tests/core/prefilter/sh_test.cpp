@@ -4,7 +4,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -32,6 +31,26 @@ ShCoeffs random_coeffs(int band, unsigned seed) {
   ShCoeffs c(band);
   for (auto& v : c.c) v = ShRgb(u(rng), u(rng), u(rng));
   return c;
+}
+
+// ∫_texel Y_lm dω of texel (tx, ty) for every coefficient to band lmax, by a 24x24-point
+// Gauss–Legendre product rule over the texel in (θ, φ). The texel's φ range comes from its
+// centre's direction (any convention).
+std::vector<double> texel_integral_reference(const EnvMap& map, int tx, int ty, int lmax) {
+  const Vec3 centre = map.texel_direction(tx, ty);
+  const double phi_c = std::atan2(centre.y, centre.x);
+  const double dphi = kTwoPi / map.width();
+  const GaussLegendreRule rt = gauss_legendre(24, kPi * ty / map.height(), kPi * (ty + 1) / map.height());
+  const GaussLegendreRule rp = gauss_legendre(24, phi_c - dphi / 2, phi_c + dphi / 2);
+  std::vector<double> ref(static_cast<std::size_t>(sh_count(lmax)), 0.0);
+  std::vector<double> y(ref.size());
+  for (std::size_t i = 0; i < 24; ++i)
+    for (std::size_t j = 0; j < 24; ++j) {
+      const double t = rt.nodes[i], p = rp.nodes[j];
+      sh_basis(lmax, Vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)), y.data());
+      for (std::size_t k = 0; k < ref.size(); ++k) ref[k] += rt.weights[i] * rp.weights[j] * std::sin(t) * y[k];
+    }
+  return ref;
 }
 
 double max_abs(const ShCoeffs& c) {
@@ -211,20 +230,7 @@ TEST(ShProject, TexelIntegralIsExactPerTexel) {
     EnvMap map(w, h);
     map.set(tx, ty, Rgb(1.0f, 2.0f, 0.5f));
     const ShCoeffs c = sh_project(map, lmax);
-    // The texel's φ range from the directions of its edges (any convention).
-    const Vec3 centre = map.texel_direction(tx, ty);
-    const double phi_c = std::atan2(centre.y, centre.x);
-    const double dphi = kTwoPi / w;
-    const GaussLegendreRule rt = gauss_legendre(24, kPi * ty / h, kPi * (ty + 1) / h);
-    const GaussLegendreRule rp = gauss_legendre(24, phi_c - dphi / 2, phi_c + dphi / 2);
-    std::vector<double> ref(static_cast<std::size_t>(sh_count(lmax)), 0.0);
-    std::vector<double> y(ref.size());
-    for (std::size_t i = 0; i < 24; ++i)
-      for (std::size_t j = 0; j < 24; ++j) {
-        const double t = rt.nodes[i], p = rp.nodes[j];
-        sh_basis(lmax, Vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)), y.data());
-        for (std::size_t k = 0; k < ref.size(); ++k) ref[k] += rt.weights[i] * rp.weights[j] * std::sin(t) * y[k];
-      }
+    const std::vector<double> ref = texel_integral_reference(map, tx, ty, lmax);
     for (std::size_t k = 0; k < ref.size(); ++k) {
       EXPECT_NEAR(c.c[k].x, ref[k], 1e-14) << k;
       EXPECT_NEAR(c.c[k].y, 2.0 * ref[k], 2e-14) << k;
@@ -384,27 +390,6 @@ TEST(ShProject, ProgressAndCancellation) {
   EXPECT_THROW(sh_render(ShCoeffs(2), 0, 4), Error);
 }
 
-// Ad-hoc timing, not an assertion: run with --gtest_also_run_disabled_tests. The best of 5
-// runs, since the machine may be shared.
-TEST(ShProject, DISABLED_Timing) {
-  const EnvMap map = sh_render(random_coeffs(8, 1), 1024, 512);
-  for (int lmax : {2, 8, 16, 32, 64}) {
-    double project_ms = 1e30, render_ms = 1e30;
-    for (int rep = 0; rep < 5; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const ShCoeffs c = sh_project(map, lmax);
-      const auto t1 = std::chrono::steady_clock::now();
-      const EnvMap out = sh_render(c, 128, 64, {irradiance_factors(lmax), ShWindow::kNone, 0.0});
-      const auto t2 = std::chrono::steady_clock::now();
-      project_ms = std::min(project_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-      render_ms = std::min(render_ms, std::chrono::duration<double, std::milli>(t2 - t1).count());
-      EXPECT_FALSE(out.empty());
-    }
-    std::printf("[ timing   ] L=%2d project 1024x512 %8.2f ms, render 128x64 %7.2f ms\n", lmax,
-                project_ms, render_ms);
-  }
-}
-
 }  // namespace
 }  // namespace ibl
 
@@ -472,19 +457,7 @@ TEST(ShProject, TexelIntegralAtHighBand) {
   EnvMap map(w, h, Convention::kPovRay);
   map.set(tx, ty, Rgb(1.0f, 0.0f, 0.0f));
   const ShCoeffs c = sh_project(map, lmax);
-  const Vec3 centre = map.texel_direction(tx, ty);
-  const double phi_c = std::atan2(centre.y, centre.x);
-  const double dphi = kTwoPi / w;
-  const GaussLegendreRule rt = gauss_legendre(24, kPi * ty / h, kPi * (ty + 1) / h);
-  const GaussLegendreRule rp = gauss_legendre(24, phi_c - dphi / 2, phi_c + dphi / 2);
-  std::vector<double> ref(static_cast<std::size_t>(sh_count(lmax)), 0.0);
-  std::vector<double> y(ref.size());
-  for (std::size_t i = 0; i < 24; ++i)
-    for (std::size_t j = 0; j < 24; ++j) {
-      const double t = rt.nodes[i], p = rp.nodes[j];
-      sh_basis(lmax, Vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)), y.data());
-      for (std::size_t k = 0; k < ref.size(); ++k) ref[k] += rt.weights[i] * rp.weights[j] * std::sin(t) * y[k];
-    }
+  const std::vector<double> ref = texel_integral_reference(map, tx, ty, lmax);
   double err = 0.0, scale = 0.0;
   for (std::size_t k = 0; k < ref.size(); ++k) {
     err = std::max(err, std::fabs(c.c[k].x - ref[k]));
@@ -546,34 +519,6 @@ TEST(ShProject, HighBandDeterministicAcrossThreadCounts) {
   }
   for (int y = 0; y < 100; ++y)
     for (int x = 0; x < 256; ++x) EXPECT_EQ(one_map.at(x, y).y, many_map.at(x, y).y);
-}
-
-// Ad-hoc timing of the high bands the prefilter uses (sh_project once at L up to ~170,
-// sh_render per Phong exponent at widths up to 2048): run with
-// --gtest_also_run_disabled_tests --gtest_filter=ShTiming.*. Best of 3 runs, since the machine
-// may be shared; not an assertion (DESIGN.md §7: timings belong in benchmarks).
-TEST(ShTiming, DISABLED_HighBands) {
-  const auto best_ms = [](int reps, const auto& fn) {
-    double best = 1e30;
-    for (int rep = 0; rep < reps; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
-      fn();
-      const auto t1 = std::chrono::steady_clock::now();
-      best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
-    }
-    return best;
-  };
-  const EnvMap map = sh_render(random_coeffs(8, 1), 1024, 512);
-  for (int lmax : {20, 64, 165}) {
-    const double ms = best_ms(3, [&] { EXPECT_EQ(sh_project(map, lmax).max_band, lmax); });
-    std::printf("[ timing   ] sh_project 1024x512 L=%3d %9.2f ms\n", lmax, ms);
-  }
-  const ShCoeffs c = random_coeffs(165, 2);
-  const ShFilter f{phong_factors(3000.0, 165), ShWindow::kNone, 0.0};
-  for (int w : {512, 1024, 2048}) {
-    const double ms = best_ms(3, [&] { EXPECT_FALSE(sh_render(c, w, w / 2, f).empty()); });
-    std::printf("[ timing   ] sh_render L=165 to %4dx%4d %9.2f ms\n", w, w / 2, ms);
-  }
 }
 
 }  // namespace
