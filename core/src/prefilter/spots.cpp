@@ -79,21 +79,6 @@ SpotGeometry spot_geometry(const Spot& s, int w, int h, Convention c) {
 
 }  // namespace
 
-Rgb spots_at(const std::vector<Spot>& spots, int sw, int sh, Convention convention,
-             const Lobe& lobe, const Vec3& dir) {
-  const Vec3 r = dir.normalized();
-  const double cos_r = r.z, sin_r = std::hypot(r.x, r.y), phi_r = std::atan2(r.y, r.x);
-  const int m = std::max(1, detail::subsamples_for(lobe, sh));
-  double acc[3] = {0, 0, 0};
-  for (const Spot& s : spots) {
-    const SpotGeometry g = spot_geometry(s, sw, sh, convention);
-    const double k = detail::texel_weight(lobe, g.theta, kPi / sh, g.phi - phi_r, kTwoPi / sw,
-                                          cos_r, sin_r, m, g.omega);
-    for (int ch = 0; ch < 3; ++ch) acc[ch] += k * s.excess[ch];
-  }
-  return Rgb(static_cast<float>(acc[0]), static_cast<float>(acc[1]), static_cast<float>(acc[2]));
-}
-
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
                double fraction) {
   if (spots.empty()) return;

@@ -41,8 +41,4 @@ SpotSplit split_spots(const EnvMap& map, int max_spots = 2048, double ratio = 16
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int source_width, int source_height,
                const Lobe& lobe, double support_fraction);
 
-// The same sum at one direction.
-Rgb spots_at(const std::vector<Spot>& spots, int source_width, int source_height,
-             Convention convention, const Lobe& lobe, const Vec3& dir);
-
 }  // namespace ibl
