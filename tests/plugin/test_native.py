@@ -357,8 +357,8 @@ class TestPrefilter(Base):
                 self.assertEqual(os.path.dirname(x["path"]), d)
                 if x["kind"] == "mirror":  # the map itself: nothing to measure
                     self.assertIsNone(x["measured_max"])
-                else:
-                    self.assertLess(x["measured_max"], 0.05)
+                else:  # auto refines until its check is within the tolerance asked for
+                    self.assertLessEqual(x["measured_max"], 0.01, x)
             man = read_json(os.path.join(d, "manifest.json"))
             self.assertEqual(man["source"]["hash_fnv1a64"], self.lib.file_content_hash(self.sky_path))
             self.assertEqual([e["file"] for e in man["maps"]], ["diffuse.exr", "phong_64.exr", "mirror.exr"])
