@@ -1,9 +1,15 @@
 // Small helpers that several core tests share: angles in degrees, directions by azimuth and
-// elevation, and per-channel solid-angle sums written out independently of the library's.
+// elevation, per-channel solid-angle sums written out independently of the library's, the
+// error code a call throws, and a fresh scratch folder under the build tree.
 #pragma once
 
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "ibl/error.h"
 
 #include "ibl/envmap.h"
 #include "ibl/equirect.h"
@@ -34,6 +40,23 @@ inline std::array<double, 3> power(const EnvMap& m) {
     }
   }
   return p;
+}
+
+// The code of the ibl::Error that f throws, kOk if it returns.
+inline ErrorCode code_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.code();
+  }
+  return ErrorCode::kOk;
+}
+
+// IBL_TEST_OUTPUT_DIR/suite/name, emptied (tests write under the build folder only).
+inline std::string fresh_dir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(IBL_TEST_OUTPUT_DIR) / suite / name;
+  std::filesystem::remove_all(p);
+  return p.string();
 }
 
 }  // namespace ibl::test

@@ -13,26 +13,16 @@
 #include "ibl/image_io.h"
 #include "ibl/prefilter_set.h"
 #include "ibl/sky.h"
+#include "test_helpers.h"
 
 namespace fs = std::filesystem;
 
 namespace ibl {
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const fs::path p = fs::path(IBL_TEST_OUTPUT_DIR) / "prefilter_folder" / name;
-  fs::remove_all(p);
-  return p.string();
-}
+using test::code_of;
 
-ErrorCode code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.code();
-  }
-  return ErrorCode::kOk;
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_dir("prefilter_folder", name); }
 
 struct Fixture {
   EnvMap sky = make_sky(64, 32);

@@ -14,26 +14,16 @@
 #include "ibl/error.h"
 #include "ibl/image_io.h"
 #include "ibl/sky.h"
+#include "test_helpers.h"
 
 namespace fs = std::filesystem;
 
 namespace ibl {
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-  const fs::path p = fs::path(IBL_TEST_OUTPUT_DIR) / "prefilter_set" / name;
-  fs::remove_all(p);
-  return p.string();
-}
+using test::code_of;
 
-ErrorCode code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.code();
-  }
-  return ErrorCode::kOk;
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_dir("prefilter_set", name); }
 
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
