@@ -4,6 +4,7 @@ import math
 import bpy
 
 from . import lobes as lobes_mod
+from . import native
 from . import operators
 from . import scene_setup
 from . import world_source
@@ -94,6 +95,9 @@ class PREFILTEREDIBL_PT_world(bpy.types.Panel):
             box.label(text="Lobes: " + ", ".join(lobes_mod.lobe_name(l) for l in needed))
         except ValueError as e:
             box.label(text=str(e), icon="ERROR")
+        except native.NativeLibraryError:
+            # The lobes come from the core; without the library the operators report why.
+            box.label(text="Lobes: need the native library", icon="ERROR")
         box.operator("prefiltered_ibl.prefilter", icon="IMAGE_RGB")
         p = settings.prefilter_result()
         if p is not None:
