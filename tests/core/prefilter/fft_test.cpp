@@ -1,4 +1,4 @@
-// Tests of the core's internal FFT (core/src/fft.h, not a public header: included by path).
+// Tests of the core's internal FFT (core/src/prefilter/fft.h, an internal header: ibl_core_internal).
 #include "prefilter/fft.h"
 
 #include <gtest/gtest.h>
