@@ -24,6 +24,13 @@ for arg in "$@"; do
 done
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
+# ccache (scripts/install-deps.sh) keeps compiled objects between runs, CI's included; it
+# hashes the preprocessed source and the flags, so a stale object is never reused. The base
+# folder makes hits independent of where the checkout lies.
+if command -v ccache >/dev/null; then
+  export CCACHE_BASEDIR="$PWD"
+  cmake_args+=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 cmake -S . -B "$build" "${generator[@]}" "${cmake_args[@]}"
 cmake --build "$build" -j "$(nproc)"
 ctest --test-dir "$build" -j "$(nproc)" "${ctest_args[@]}"
