@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
-# Installs everything the project needs on Debian 12, from Debian's own packages.
+# Installs everything the project needs on Debian 12: Debian's own packages, then the official
+# `bpy` wheels of scripts/blender-versions.txt from PyPI (Debian lacks them), each in its own
+# virtual environment under the cache folder, which later runs reuse.
+#   IBL_CACHE_DIR   the cache folder (default ~/.cache/prefiltered-ibl)
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -10,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-numpy python3-openimageio python3-matplotlib
   blender blender-data povray xvfb xauth
+  python3-venv python3-requests python3-zstandard cython3
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -22,3 +26,39 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   echo "all dependencies are installed"
 fi
+
+# --- bpy wheels ------------------------------------------------------------------------------
+# One environment a version: $IBL_CACHE_DIR/bpy-VERSION. It sees Debian's site-packages
+# (OpenImageIO, requests, zstandard, cython), so from PyPI come only bpy and, where Debian's
+# numpy 1.24 is too old for it (4.5+ ask for >=1.26,<2), numpy 1.26. An environment counts as
+# made only when `import bpy` reports the version asked for; one that does not is made anew, so a
+# broken cache can never pass for a good one. A version that cannot be installed stops this
+# script with the reason, and its tests fail (they never skip).
+cache="${IBL_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/prefiltered-ibl}"
+mkdir -p "$cache"
+check_bpy() {  # VENV VERSION: the environment imports bpy of that version
+  "$1/bin/python" -c "import sys, bpy; sys.exit(bpy.app.version_string.split()[0] != '$2')" \
+    >/dev/null 2>&1
+}
+while read -r version source _depth; do
+  case "$version" in ''|'#'*) continue ;; esac
+  [ "$source" = pypi ] || continue
+  venv="$cache/bpy-$version"
+  if [ -f "$venv/.made" ] && check_bpy "$venv" "$version"; then
+    echo "bpy $version: $venv"
+    continue
+  fi
+  echo "bpy $version: making $venv"
+  rm -rf "$venv"
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  if ! "$venv/bin/python" -m pip install -q --disable-pip-version-check \
+        "bpy==$version" "numpy>=1.26,<2"; then
+    echo "install-deps: could not install bpy $version from PyPI into $venv" >&2
+    exit 1
+  fi
+  if ! check_bpy "$venv" "$version"; then
+    echo "install-deps: bpy $version installed in $venv but \`import bpy\` fails or reports another version" >&2
+    exit 1
+  fi
+  touch "$venv/.made"
+done < "$(dirname "$0")/blender-versions.txt"
