@@ -1,10 +1,14 @@
-# The installable Blender addon: prefiltered_ibl.zip holding prefiltered_ibl/*.py and
-# prefiltered_ibl/lib/libibl_c.so (the C ABI library, target ibl_c). Install it in Blender with
-# Edit > Preferences > Add-ons > Install... (or bpy.ops.preferences.addon_install).
-set(IBL_ADDON_MODULES __init__ jobs lobes manifest native operators panels paths pipeline properties
+# The installable Blender addon: prefiltered_ibl.zip holding prefiltered_ibl/*.py,
+# prefiltered_ibl/blender_manifest.toml and prefiltered_ibl/lib/libibl_c.so (the C ABI library,
+# target ibl_c). The one zip installs
+#   on 3.x  as a legacy add-on (Edit > Preferences > Add-ons > Install..., which reads bl_info),
+#   on 4.2+ as an Extension (Edit > Preferences > Get Extensions > Install from Disk..., which
+#           finds blender_manifest.toml in the zip's single top-level folder).
+set(IBL_ADDON_MODULES __init__ compat jobs lobes manifest native operators panels paths pipeline properties
     rotation scene_setup world_source)
 list(TRANSFORM IBL_ADDON_MODULES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/ OUTPUT_VARIABLE IBL_ADDON_PY)
 list(TRANSFORM IBL_ADDON_PY APPEND .py)
+list(APPEND IBL_ADDON_PY ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/blender_manifest.toml)
 set(IBL_ADDON_ZIP ${CMAKE_BINARY_DIR}/prefiltered_ibl.zip)
 set(_stage ${CMAKE_CURRENT_BINARY_DIR}/stage)
 

@@ -10,7 +10,7 @@ manifest, pipeline, jobs) do not import bpy and are tested in plain Python.
 bl_info = {
     "name": "Prefiltered IBL",
     "author": "ibl project",
-    "version": (0, 1, 0),
+    "version": (0, 2, 0),
     "blender": (3, 4, 0),
     "location": "Properties > World > Prefiltered IBL",
     "description": "Sun lamp, residual world, shadow catcher and noise-free prefiltered lighting from an HDRI",

@@ -8,6 +8,7 @@ import os
 
 import bpy
 
+from . import compat
 from . import lobes as lobes_mod
 from . import paths
 from . import rotation
@@ -97,7 +98,7 @@ def discover(world):
     """
     if world is None:
         raise world_source.SourceError("the scene has no world")
-    if not world.use_nodes or world.node_tree is None:
+    if not compat.uses_nodes(world):
         raise world_source.SourceError("the world does not use nodes")
     src = world_source.find_environment(describe(world.node_tree))
     settings = world.prefiltered_ibl
@@ -131,7 +132,7 @@ def source_for(world):
             raise world_source.SourceError("the file '%s' does not exist" % path)
         # The rotation of an existing Environment Texture still applies to what Apply builds.
         try:
-            src = world_source.find_environment(describe(world.node_tree)) if world.use_nodes else None
+            src = world_source.find_environment(describe(world.node_tree)) if compat.uses_nodes(world) else None
         except world_source.SourceError:
             src = None
         if src is None:
@@ -143,19 +144,38 @@ def source_for(world):
 
 # --- what the scene's materials need --------------------------------------------------------
 
+def principled_roughnesses(node):
+    """The roughness of each glossy layer of a Principled BSDF that reflects anything.
+
+    The base layer's specular reflects unless Specular (3.x; 4.0+: Specular IOR Level),
+    Metallic and Transmission are all zero; the coat (3.x: Clearcoat) adds its own roughness
+    when its weight is above zero. A linked input counts as non-zero (a texture decides it).
+    """
+    def value(key):
+        v = compat.principled_input(node, key)
+        return 1.0 if v is None else v
+    out = []
+    if value("specular") > 0 or value("metallic") > 0 or value("transmission") > 0:
+        out.append(float(node.inputs["Roughness"].default_value))
+    if value("coat") > 0:
+        out.append(float(node.inputs[compat.principled_socket_name("coat_roughness")].default_value))
+    return out
+
+
 def scene_roughnesses(scene):
-    """Roughness of every Principled BSDF and Prefiltered IBL group node in the scene's materials."""
+    """Roughness of every glossy layer of the Principled BSDFs and of every Prefiltered IBL group
+    node in the scene's materials: the lobes they need (a purely diffuse material needs none)."""
     values = []
     seen = set()
     for obj in scene.objects:
         for slot in getattr(obj, "material_slots", ()):
             mat = slot.material
-            if mat is None or mat.name in seen or not mat.use_nodes or mat.node_tree is None:
+            if mat is None or mat.name in seen or not compat.uses_nodes(mat):
                 continue
             seen.add(mat.name)
             for n in mat.node_tree.nodes:
                 if n.type == "BSDF_PRINCIPLED":
-                    values.append(float(n.inputs["Roughness"].default_value))
+                    values.extend(principled_roughnesses(n))
                 elif n.type == "GROUP" and n.node_tree is not None and n.node_tree.name.startswith(GROUP_NAME):
                     s = n.inputs.get("Roughness")
                     if s is not None:
@@ -205,7 +225,7 @@ def load_image(path, blend_path):
             return img
     img = bpy.data.images.load(path, check_existing=False)
     img.filepath = rel
-    img.colorspace_settings.name = "Linear"
+    img.colorspace_settings.name = compat.linear_colorspace()
     return img
 
 
@@ -296,7 +316,7 @@ def apply_camera_background(world, original):
 
 def ensure_world_environment(world, path, blend_path):
     """For a file source: make the world an Environment Texture of that file if it has none."""
-    if world.use_nodes and world.node_tree is not None:
+    if compat.uses_nodes(world):
         try:
             world_source.find_environment(describe(world.node_tree))
             env_name = world_source.find_environment(describe(world.node_tree))["env_node"]
@@ -306,8 +326,7 @@ def ensure_world_environment(world, path, blend_path):
             return
         except world_source.SourceError:
             pass
-    world.use_nodes = True
-    nt = world.node_tree
+    nt = compat.enable_nodes(world)
     nt.nodes.clear()
     coord = nt.nodes.new("ShaderNodeTexCoord")
     coord.location = (-800, 0)
@@ -341,6 +360,7 @@ def apply_sun(scene, analysis, stages, strength):
     light.energy = peak  # W/m^2: strength * colour = E_sun (DESIGN.md section 3)
     light.color = [x / peak for x in e] if peak > 0 else (1.0, 1.0, 1.0)
     light.angle = 2.0 * float(analysis["half_angle"])
+    compat.set_light_exposure_neutral(light)
     obj = _object(scene, SUN_NAME, light)
     d = sun_world_direction(stages, analysis["direction"])
     obj.location = (0.0, 0.0, 10.0)
@@ -475,17 +495,16 @@ def _vmath(nodes, op, loc=(0, 0)):
 
 
 def _group_interface(group):
-    group.inputs.clear()
-    group.outputs.clear()
-    s = group.inputs.new("NodeSocketColor", "Albedo")
+    compat.clear_group_interface(group)
+    s = compat.new_group_socket(group, "INPUT", "NodeSocketColor", "Albedo")
     s.default_value = (0.8, 0.8, 0.8, 1.0)
-    s = group.inputs.new("NodeSocketColor", "Specular")
+    s = compat.new_group_socket(group, "INPUT", "NodeSocketColor", "Specular")
     s.default_value = (1.0, 1.0, 1.0, 1.0)
-    s = group.inputs.new("NodeSocketFloatFactor", "Roughness")
+    s = compat.new_group_socket(group, "INPUT", "NodeSocketFloat", "Roughness", factor=True)
     s.default_value, s.min_value, s.max_value = 0.5, 0.0, 1.0
-    s = group.inputs.new("NodeSocketFloatFactor", "Mix")
+    s = compat.new_group_socket(group, "INPUT", "NodeSocketFloat", "Mix", factor=True)
     s.default_value, s.min_value, s.max_value = 0.0, 0.0, 1.0
-    group.outputs.new("NodeSocketShader", "Shader")
+    compat.new_group_socket(group, "OUTPUT", "NodeSocketShader", "Shader")
 
 
 def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
@@ -627,8 +646,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
 def make_preview_material(name, group, albedo=(0.8, 0.8, 0.8), specular=(1, 1, 1), roughness=0.5, mix=0.0):
     """A material whose surface is the node group (for previews and tests)."""
     mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
-    mat.use_nodes = True
-    nt = mat.node_tree
+    nt = compat.enable_nodes(mat)
     nt.nodes.clear()
     g = nt.nodes.new("ShaderNodeGroup")
     g.node_tree = group
@@ -645,7 +663,7 @@ def make_preview_material(name, group, albedo=(0.8, 0.8, 0.8), specular=(1, 1, 1
 def restore(scene, world):
     """Undo Apply: the original map back in the world; lamp, ground and overlay removed."""
     settings = world.prefiltered_ibl
-    if world.use_nodes and world.node_tree is not None and settings.original_image:
+    if compat.uses_nodes(world) and settings.original_image:
         original = bpy.data.images.get(settings.original_image)
         try:
             src = world_source.find_environment(describe(world.node_tree))

@@ -1,6 +1,7 @@
 # The Blender addon.
 #   addon    its bpy-free modules in plain Python (no Blender)
-#   blender  headless Blender 3.4: install the zip, Analyze / Prefilter / Apply, render and compare
+#   blender  headless Blender (3.4 binary, bpy wheels 4.2 / 4.5 / 5.0): install the zip as that
+#            version installs add-ons, Analyze / Prefilter / Apply, render and compare
 set(_addon_src ${PROJECT_SOURCE_DIR}/addon)
 # IBL_ADDON_ZIP comes from addon/CMakeLists.txt, IBL_BLENDER_DATA_DIR from tests/core.
 
@@ -11,22 +12,70 @@ add_test(NAME addon_logic
 set_tests_properties(addon_logic PROPERTIES LABELS "addon" TIMEOUT 60)
 
 set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_addon.py)
-# sunrise: a sun (0.7 deg, 72% of the light); studio: a softbox the analysis takes as the
-# dominant light (6.3 deg, 67%); courtyard: no dominant light.
-foreach(spec "sunrise;sun" "studio;sun" "courtyard;nosun")
-  list(GET spec 0 _map)
-  list(GET spec 1 _case)
-  add_test(NAME addon_blender_${_map}
-           COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ${_case}
-                   --map ${IBL_BLENDER_DATA_DIR}/${_map}.exr --samples 128
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/blender_${_map})
-  set_tests_properties(addon_blender_${_map} PROPERTIES LABELS "blender" TIMEOUT 300)
+
+# The support matrix: one line a Blender version in scripts/blender-versions.txt. "debian" is the
+# distribution's blender binary; "pypi" a bpy wheel in its own environment that
+# scripts/install-deps.sh made under the cache folder. A missing or wrong environment fails its
+# tests with the reason (test_blender_addon.py --expect-version); nothing is skipped.
+set(_default_cache "$ENV{HOME}/.cache/prefiltered-ibl")
+if(DEFINED ENV{XDG_CACHE_HOME} AND NOT "$ENV{XDG_CACHE_HOME}" STREQUAL "")
+  set(_default_cache "$ENV{XDG_CACHE_HOME}/prefiltered-ibl")
+endif()
+if(DEFINED ENV{IBL_CACHE_DIR} AND NOT "$ENV{IBL_CACHE_DIR}" STREQUAL "")
+  set(_default_cache "$ENV{IBL_CACHE_DIR}")
+endif()
+set(IBL_CACHE_DIR "${_default_cache}" CACHE PATH "Where scripts/install-deps.sh keeps the bpy environments")
+set(_versions_file ${PROJECT_SOURCE_DIR}/scripts/blender-versions.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_versions_file})
+file(STRINGS ${_versions_file} _version_lines REGEX "^[0-9]")
+find_program(IBL_BLENDER blender)
+find_program(IBL_XVFB_RUN xvfb-run)
+
+function(ibl_addon_test version case map samples timeout blender_args)
+  set(_name addon_blender_${version}_${case})
+  if(NOT map STREQUAL "sunrise" OR case STREQUAL "sun")
+    set(_name addon_blender_${version}_${case}_${map})
+  endif()
+  add_test(NAME ${_name}
+           COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ${case}
+                   --map ${IBL_BLENDER_DATA_DIR}/${map}.exr --samples ${samples}
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/blender_${version}_${case}_${map}
+                   ${blender_args})
+  set_tests_properties(${_name} PROPERTIES LABELS "blender" TIMEOUT ${timeout})
+endfunction()
+
+foreach(_line IN LISTS _version_lines)
+  string(REGEX REPLACE "[ \t]+" ";" _fields "${_line}")
+  list(GET _fields 0 _version)
+  list(GET _fields 1 _source)
+  list(GET _fields 2 _depth)
+  if(_source STREQUAL "debian")
+    # Debian's binary reports its patch release (3.4.1): the line names major.minor
+    set(_args --blender ${IBL_BLENDER} --expect-version ${_version})
+  else()
+    set(_args --bpy ${IBL_CACHE_DIR}/bpy-${_version}/bin/python --expect-version ${_version})
+  endif()
+  ibl_addon_test(${_version} compat sunrise 1 120 "${_args}")
+  if(_depth STREQUAL "full")
+    # sunrise: a sun (0.7 deg, 72% of the light); studio: a softbox the analysis takes as the
+    # dominant light (6.3 deg, 67%); courtyard: no dominant light.
+    ibl_addon_test(${_version} sun sunrise 128 300 "${_args}")
+    ibl_addon_test(${_version} sun studio 128 300 "${_args}")
+    ibl_addon_test(${_version} nosun courtyard 128 300 "${_args}")
+    ibl_addon_test(${_version} errors sunrise 1 120 "${_args}")
+  else()
+    ibl_addon_test(${_version} smoke sunrise 128 300 "${_args}")
+  endif()
+  # The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
+  # window: the Blender binary under Xvfb (Debian package xvfb); a bpy module has no window.
+  if(_source STREQUAL "debian")
+    if(IBL_XVFB_RUN)
+      ibl_addon_test(${_version} ui sunrise 1 300 "${_args}")
+    else()
+      message(STATUS "xvfb-run not found: the addon's UI thread test on ${_version} is not registered")
+    endif()
+  endif()
 endforeach()
-add_test(NAME addon_blender_errors
-         COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case errors
-                 --map ${IBL_BLENDER_DATA_DIR}/sunrise.exr
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/blender_errors)
-set_tests_properties(addon_blender_errors PROPERTIES LABELS "blender" TIMEOUT 120)
 
 # The same bpy-free pipeline with the real native library, still without Blender.
 add_test(NAME addon_pipeline_native
@@ -34,16 +83,3 @@ add_test(NAME addon_pipeline_native
                  ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline_native.py ${_addon_src}
                  ${IBL_BLENDER_DATA_DIR}/sunrise.exr ${CMAKE_CURRENT_BINARY_DIR}/pipeline_native)
 set_tests_properties(addon_pipeline_native PROPERTIES LABELS "addon" TIMEOUT 120)
-
-# The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
-# window: Blender under Xvfb. Registered only where xvfb-run exists (Debian package xvfb).
-find_program(IBL_XVFB_RUN xvfb-run)
-if(IBL_XVFB_RUN)
-  add_test(NAME addon_blender_ui
-           COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ui
-                   --map ${IBL_BLENDER_DATA_DIR}/sunrise.exr
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/blender_ui)
-  set_tests_properties(addon_blender_ui PROPERTIES LABELS "blender" TIMEOUT 300)
-else()
-  message(STATUS "xvfb-run not found: addon_blender_ui (the addon's UI thread test) is not registered")
-endif()

@@ -7,6 +7,7 @@ JOB.json: {"case": "sun" | "nosun" | "errors", "zip": ..., "map": ..., "out": ..
            "detail"}], ...}; the caller (test_blender_addon.py) prints it and fails on any
 "ok": false. Numbers, never pictures by eye: every render is a float EXR read back here.
 """
+import importlib
 import json
 import math
 import os
@@ -20,6 +21,9 @@ import OpenImageIO as oiio
 from mathutils import Matrix, Vector
 
 ADDON = "prefiltered_ibl"
+# 4.2+: installed as an Extension, the package is bl_ext.<repository>.prefiltered_ibl
+EXTENSION_REPO = "user_default"
+PACKAGE = ("bl_ext.%s.%s" % (EXTENSION_REPO, ADDON)) if bpy.app.version >= (4, 2, 0) else ADDON
 JOB = json.load(open(sys.argv[sys.argv.index("--") + 1]))
 OUT = JOB["out"]
 CHECKS = []
@@ -31,11 +35,27 @@ def check(name, ok, value=None, limit=None, detail=""):
     print("%s %s value=%s limit=%s %s" % ("PASS" if ok else "FAIL", name, value, limit, detail))
 
 
+def addon(*names):
+    """The installed addon's modules by name (the package's own copies, not a second import)."""
+    mods = [importlib.import_module(PACKAGE + "." + n) for n in names]
+    return mods[0] if len(mods) == 1 else mods
+
+
 def install_addon():
-    bpy.ops.preferences.addon_install(filepath=JOB["zip"], overwrite=True)
-    addon_utils.enable(ADDON, default_set=True, handle_error=None)
-    mod = sys.modules.get(ADDON)
-    check("addon enabled", mod is not None and hasattr(bpy.types.World, "prefiltered_ibl"),
+    """Install the zip the way this version installs it: 3.x as a legacy add-on (bl_info),
+    4.2+ as an Extension from disk (blender_manifest.toml) into the user repository."""
+    if bpy.app.version >= (4, 2, 0):
+        res = bpy.ops.extensions.package_install_files(filepath=JOB["zip"], repo=EXTENSION_REPO,
+                                                       enable_on_install=True)
+        how = "Extension (%s)" % EXTENSION_REPO
+    else:
+        bpy.ops.preferences.addon_install(filepath=JOB["zip"], overwrite=True)
+        res = addon_utils.enable(ADDON, default_set=True, handle_error=None) and {"FINISHED"}
+        how = "legacy add-on"
+    mod = sys.modules.get(PACKAGE)
+    check("addon installed as %s and enabled" % how,
+          res == {"FINISHED"} and mod is not None and hasattr(bpy.types.World, "prefiltered_ibl")
+          and PACKAGE in bpy.context.preferences.addons.keys(),
           detail=getattr(mod, "__file__", ""))
     lib = os.path.join(os.path.dirname(mod.__file__), "lib", "libibl_c.so")
     check("zip carries lib/libibl_c.so", os.path.isfile(lib), detail=lib)
@@ -79,7 +99,7 @@ class FakeContext:
 
 
 def draw_panel():
-    from prefiltered_ibl import panels
+    panels = addon("panels")
     log = []
     panels.PREFILTEREDIBL_PT_world.draw(type("Self", (), {"layout": FakeLayout(log)})(), FakeContext())
     return log
@@ -110,8 +130,7 @@ def empty_scene():
 def make_world(map_path, rotation=(0.0, 0.0, 0.0), tex_rotation=(0.0, 0.0, 0.0)):
     world = bpy.data.worlds.new("hdri")
     bpy.context.scene.world = world
-    world.use_nodes = True
-    nt = world.node_tree
+    nt = addon("compat").enable_nodes(world)
     nt.nodes.clear()
     tc = nt.nodes.new("ShaderNodeTexCoord")
     mp = nt.nodes.new("ShaderNodeMapping")
@@ -165,10 +184,9 @@ def setup_render(scene, size, samples, transparent=False, seed=1):
     v.exposure = 0.0
     v.gamma = 1.0
     s = scene.render.image_settings
-    s.file_format = "OPEN_EXR_MULTILAYER"
+    addon("compat").set_exr_multilayer(s)
     s.color_depth = "32"
     s.exr_codec = "ZIP"
-    scene.view_layers[0].use_pass_normal = True
 
 
 def render(scene, name):
@@ -189,12 +207,7 @@ def render(scene, name):
             full = [i for i, n in enumerate(names) if n.endswith(prefix + "." + c)]
             idx.append(full[0])
         return px[:, :, idx]
-    out = {"rgb": chans("Combined", "RGB"), "alpha": chans("Combined", "A")[:, :, 0]}
-    try:
-        out["normal"] = chans("Normal", "XYZ")
-    except IndexError:
-        pass
-    return out
+    return {"rgb": chans("Combined", "RGB"), "alpha": chans("Combined", "A")[:, :, 0]}
 
 
 def look_matrix(position, forward):
@@ -289,8 +302,7 @@ def sphere(scene, name, material, radius=1.0):
 
 def white_diffuse():
     mat = bpy.data.materials.new("white_diffuse")
-    mat.use_nodes = True
-    nt = mat.node_tree
+    nt = addon("compat").enable_nodes(mat)
     nt.nodes.clear()
     d = nt.nodes.new("ShaderNodeBsdfDiffuse")
     d.inputs["Color"].default_value = (1, 1, 1, 1)
@@ -352,11 +364,46 @@ def bilinear_lookup(px, dirs):
             + ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1)))
 
 
+def normal_material():
+    """Emits the world normal as colour, 0.5 N + 0.5 (a float render keeps it exact).
+
+    Used instead of the Normal pass: 5.0's multilayer EXR output writes only the Combined
+    pass when rendering from Python (measured on 5.0.1), and this reads the same everywhere.
+    """
+    mat = bpy.data.materials.get("ibl_test_normal")
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new("ibl_test_normal")
+    nt = addon("compat").enable_nodes(mat)
+    nt.nodes.clear()
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    enc = nt.nodes.new("ShaderNodeVectorMath")
+    enc.operation = "MULTIPLY_ADD"
+    enc.inputs[1].default_value = (0.5, 0.5, 0.5)
+    enc.inputs[2].default_value = (0.5, 0.5, 0.5)
+    emit = nt.nodes.new("ShaderNodeEmission")
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(geo.outputs["Normal"], enc.inputs[0])
+    nt.links.new(enc.outputs["Vector"], emit.inputs["Color"])
+    nt.links.new(emit.outputs["Emission"], out.inputs["Surface"])
+    return mat
+
+
+def render_normals(scene, obj, name):
+    """The world normal at each pixel of `obj`, from the same camera, samples and seed (so the
+    same sub-pixel positions) as the render it goes with."""
+    mat = obj.data.materials[0]
+    obj.data.materials[0] = normal_material()
+    img = render(scene, name)
+    obj.data.materials[0] = mat
+    return img["rgb"] * 2.0 - 1.0
+
+
 def node_group_check(scene, world, label, mix, roughness, view_dir, ibl):
     """Render a sphere shaded by the "Prefiltered IBL" group (1 sample, Emission) and compare
     each pixel with the core's maps looked up at that pixel's world normal / reflection,
     through the world's rotation."""
-    from prefiltered_ibl import lobes, paths, rotation, scene_setup
+    lobes, paths, rotation, scene_setup = addon("lobes", "paths", "rotation", "scene_setup")
     s = world.prefiltered_ibl
     a = s.analysis()
     p = s.prefilter_result()
@@ -372,10 +419,11 @@ def node_group_check(scene, world, label, mix, roughness, view_dir, ibl):
     sampling = world.cycles.sampling_method
     world.cycles.sampling_method = "NONE"  # an Emission shader: no light is sampled
     img = render(scene, "group_" + label)
+    normals = render_normals(scene, obj, "group_normal_" + label)
     world.cycles.sampling_method = sampling
     bpy.data.objects.remove(obj, do_unlink=True)
     mask = img["alpha"] > 0.999
-    n = img["normal"][mask].astype(np.float64)
+    n = normals[mask].astype(np.float64)
     n /= np.linalg.norm(n, axis=1)[:, None]
     blend = bpy.data.filepath
     if mix == 0.0:
@@ -447,7 +495,7 @@ def case_click_through(map_path, sun_expected):
     bpy.ops.wm.save_as_mainfile(filepath=blend)
     # a material whose roughness asks for a Phong map (0.3 -> exponent 61 -> 64)
     mat = bpy.data.materials.new("shiny")
-    mat.use_nodes = True
+    addon("compat").enable_nodes(mat)
     mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.3
     holder = sphere(scene, "shiny_sphere", mat, radius=0.5)
     holder.location = (0, 0, -20)
@@ -506,7 +554,8 @@ def case_click_through(map_path, sun_expected):
         check("world uses the residual, by a relative path",
               env.image.name == s.residual_image and env.image.filepath.startswith("//"),
               detail=env.image.filepath)
-        e = [lamp.data.energy * c for c in lamp.data.color]
+        scale = addon("compat").light_scale(lamp.data)  # 4.5+: 2^exposure, which Apply sets to 0
+        e = [lamp.data.energy * scale * c for c in lamp.data.color]
         err = max(abs(x - y) / y for x, y in zip(e, a["irradiance"]))
         check("lamp strength * colour = E_sun", err < 1e-5, value=err, limit=1e-5)
         check("lamp angle = 2 half-angle", abs(lamp.data.angle - 2 * a["half_angle"]) < 1e-6,
@@ -519,32 +568,58 @@ def case_click_through(map_path, sun_expected):
     return scene, world, s, a, lamp
 
 
-def case_sun():
-    scene, world, s, a, lamp = case_click_through(JOB["map"], True)
+SUN_LIMIT_DEG = 0.1
+
+
+def sun_lamp_checks(scene, world, s, a, lamp):
+    """The lamp's record and the render along it: returns the sun's peak in that render."""
     RESULTS["lamp"] = {"energy": lamp.data.energy, "color": list(lamp.data.color),
                        "angle_deg": math.degrees(lamp.data.angle),
                        "direction": list(s.sun_world_direction)}
     RESULTS["analysis"] = {k: a[k] for k in ("direction", "half_angle", "irradiance", "share")}
-    # the light found in a render along the lamp (see sun_in_render) against the analysis.s
+    # the light found in a render along the lamp (see sun_in_render) against the analysis's
     # energy-weighted direction, to a tenth of a degree (a texel of the 1024-wide map is 0.35)
-    limit = 0.1
     ang, peak = sun_in_render(scene, world, lamp, "plain")
-    check("Sun lamp points at the map's sun (render along it)", ang < limit, value=ang, limit=limit,
-          detail="degrees off the image centre; sun peak %.3g" % peak)
-    # Sun in Background: camera rays see the original map, so the sun is in the visible sky
-    ang2, peak2 = sun_in_render(scene, world, lamp, "as_applied", swap=False)
-    check("camera rays see the original map's sun after Apply", abs(peak2 / peak - 1) < 1e-3 and ang2 < limit,
-          value=peak2 / peak, detail="peak as applied / peak of the original map; %.4f deg off" % ang2)
+    RESULTS["sun_direction_error_deg"] = ang
+    check("Sun lamp points at the map's sun (render along it)", ang < SUN_LIMIT_DEG, value=ang,
+          limit=SUN_LIMIT_DEG, detail="degrees off the image centre; sun peak %.3g" % peak)
+    return peak
 
-    # the 2% comparison: from the side, so lit, terminator and shadowed side are all seen
+
+def side_view(s):
+    """From the side of the sun, so lit side, terminator and shadowed side are all seen."""
     sun = Vector(s.sun_world_direction)
-    view = (sun + Vector((0, 0, 0.3)).cross(sun).normalized() * 1.2).normalized()
+    return (sun + Vector((0, 0, 0.3)).cross(sun).normalized() * 1.2).normalized()
+
+
+def diffuse_sphere_check(scene, world, s, view):
     cmp_ = sphere_compare(scene, world, tuple(view), JOB["samples"], "sun")
     RESULTS["sphere_compare"] = {k: v for k, v in cmp_.items() if k != "original"}
     check("diffuse sphere: sun + residual within 2% of the original world (8x8-pixel blocks)",
           cmp_["block_max"] <= 0.02, value=cmp_["block_max"], limit=0.02,
           detail="mean of blocks %.4f over %d blocks, whole-sphere mean %.4f" % (
               cmp_["block_mean"], cmp_["blocks"], cmp_["mean_rel"]))
+    return cmp_
+
+
+def case_smoke():
+    """Install, Analyze / Prefilter / Apply, the lamp along the sun, one small render."""
+    scene, world, s, a, lamp = case_click_through(JOB["map"], True)
+    sun_lamp_checks(scene, world, s, a, lamp)
+    diffuse_sphere_check(scene, world, s, side_view(s))
+
+
+def case_sun():
+    scene, world, s, a, lamp = case_click_through(JOB["map"], True)
+    limit = SUN_LIMIT_DEG
+    peak = sun_lamp_checks(scene, world, s, a, lamp)
+    # Sun in Background: camera rays see the original map, so the sun is in the visible sky
+    ang2, peak2 = sun_in_render(scene, world, lamp, "as_applied", swap=False)
+    check("camera rays see the original map's sun after Apply", abs(peak2 / peak - 1) < 1e-3 and ang2 < limit,
+          value=peak2 / peak, detail="peak as applied / peak of the original map; %.4f deg off" % ang2)
+
+    view = side_view(s)
+    cmp_ = diffuse_sphere_check(scene, world, s, view)
 
     g = node_group_check(scene, world, "diffuse", 0.0, 0.5, tuple(view), None)
     check("node group diffuse = core's diffuse map at the world normal", g["max_rel"] < 0.005,
@@ -569,7 +644,7 @@ def case_sun():
     ang, _ = sun_in_render(scene, world, lamp, "rotated")
     check("rotated world: Sun lamp points at the map's sun", ang < limit and moved > 10, value=ang,
           limit=limit, detail="the lamp moved %.1f degrees" % moved)
-    from prefiltered_ibl import lobes
+    lobes = addon("lobes")
     # exactly on the exponent-64 grid point, so the group uses that map alone
     g = node_group_check(scene, world, "rotated_phong", 1.0, lobes.exponent_to_roughness(64.0),
                          tuple(view), None)
@@ -600,7 +675,7 @@ def case_nosun():
     check("node group diffuse = core's diffuse map at the world normal", g["max_rel"] < 0.005,
           value=g["max_rel"], limit=0.005,
           detail="99th percentile over %d pixels, mean %.2e" % (g["pixels"], g["mean_rel"]))
-    from prefiltered_ibl import lobes
+    lobes = addon("lobes")
     g = node_group_check(scene, world, "phong4", 1.0, lobes.exponent_to_roughness(4.0), view, None)
     check("node group Phong 4 = core's map at the reflection vector", g["max_rel"] < 0.005,
           value=g["max_rel"], limit=0.005,
@@ -626,7 +701,7 @@ def case_nosun():
 def case_errors():
     """A missing or mismatched library, an unreadable image, an unsaved .blend: reports, no crash."""
     mod = install_addon()
-    from prefiltered_ibl import operators
+    operators = addon("operators")
     scene = empty_scene()
     world = make_world(JOB["map"])
     for label, path in (("missing", os.path.join(OUT, "no_such_dir", "libibl_c.so")),
@@ -664,11 +739,13 @@ def case_errors():
 def main():
     os.makedirs(OUT, exist_ok=True)
     try:
-        {"sun": case_sun, "nosun": case_nosun, "errors": case_errors}[JOB["case"]]()
+        {"sun": case_sun, "nosun": case_nosun, "errors": case_errors,
+         "smoke": case_smoke}[JOB["case"]]()
     except Exception:
         check("no exception", False, detail=traceback.format_exc()[-2000:])
     with open(os.path.join(OUT, "results.json"), "w") as f:
         json.dump(RESULTS, f, indent=2, default=str)
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -19,7 +19,8 @@ def check(name, ok, detail=""):
     checks.append({"name": name, "ok": bool(ok), "value": None, "limit": None, "detail": detail})
 
 
-check("addon not installed", "prefiltered_ibl" not in bpy.context.preferences.addons.keys())
+check("addon not installed", not any(k.split(".")[-1] == "prefiltered_ibl"
+                                     for k in bpy.context.preferences.addons.keys()))
 folder = os.path.dirname(bpy.data.filepath)
 # the maps the addon wrote (the source HDRI is the user's own file, wherever it lives)
 ibl_images = [i for i in bpy.data.images if i.filepath.startswith("//scene_ibl/")]
@@ -35,7 +36,8 @@ scene = bpy.context.scene
 group = bpy.data.node_groups.get("Prefiltered IBL")
 check("the node group is saved in the .blend", group is not None)
 mat = bpy.data.materials.new("farm")
-mat.use_nodes = True
+if bpy.app.version < (5, 0, 0):  # 5.0: every material has its node tree (use_nodes deprecated)
+    mat.use_nodes = True
 nt = mat.node_tree
 nt.nodes.clear()
 g = nt.nodes.new("ShaderNodeGroup")

@@ -1,11 +1,14 @@
-"""The addon in headless Blender 3.4: install the zip, click through the panel, render, compare.
+"""The addon in headless Blender: install the zip, click through the panel, render, compare.
 
     /usr/bin/python3 test_blender_addon.py --zip build/prefiltered_ibl.zip --case sun \
-        --map .../sunrise.exr --out build/tests/addon/sun [--samples 256]
+        --map .../sunrise.exr --out build/tests/addon/sun [--samples 256] \
+        [--blender BINARY | --bpy VENV/bin/python] [--expect-version 4.5.17]
 
-Runs blender_addon_checks.py inside `blender -b --factory-startup` with a fresh user scripts
-folder (so the zip is really installed), then prints every check and exits non-zero if one
-failed, Blender failed, or it wrote no results.
+Runs blender_addon_checks.py inside `blender -b --factory-startup` (the binary, Debian's 3.4)
+or under a bpy wheel's Python through bpy_run.py, with fresh user config, scripts and
+extensions folders (so the zip is really installed), then prints every check and exits non-zero
+if one failed, Blender failed, or it wrote no results. A bpy environment that is missing or
+reports another version fails the test with the reason: it never skips.
 """
 import argparse
 import json
@@ -18,6 +21,32 @@ import time
 sys.dont_write_bytecode = True
 
 
+def blender_command(args, script, script_args, blend=None):
+    """The command that runs a Blender script headless, with the binary or the bpy module."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    if args.bpy:
+        return [args.bpy, os.path.join(here, "bpy_run.py"), blend or "-", script, "--"] + script_args
+    return ([args.blender, "-b", "--factory-startup"] + ([blend] if blend else [])
+            + ["--python-exit-code", "1", "--python", script, "--"] + script_args)
+
+
+def blender_version(args, env):
+    """The version string the Blender that runs the tests reports, or raises with the reason."""
+    if args.bpy:
+        if not os.path.isfile(args.bpy):
+            raise RuntimeError("the bpy environment %s does not exist: run scripts/install-deps.sh"
+                               % os.path.dirname(os.path.dirname(args.bpy)))
+        cmd = [args.bpy, "-c", "import bpy; print('VERSION', bpy.app.version_string)"]
+    else:
+        cmd = [args.blender, "-b", "--factory-startup", "--python-expr",
+               "import bpy; print('VERSION', bpy.app.version_string)"]
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+    for line in res.stdout.splitlines():
+        if line.startswith("VERSION "):
+            return line.split()[1]
+    raise RuntimeError("%s cannot import bpy (exit %d): %s" % (cmd[0], res.returncode, res.stderr[-500:]))
+
+
 def farm_checks(args, out, env):
     """Copy the saved .blend and its maps folder elsewhere and render it without the addon."""
     farm = os.path.join(out, "farm")
@@ -27,11 +56,13 @@ def farm_checks(args, out, env):
     shutil.copytree(os.path.join(out, "scene_ibl"), os.path.join(farm, "scene_ibl"))
     result = os.path.join(farm, "checks.json")
     env = dict(env)
-    env["BLENDER_USER_SCRIPTS"] = os.path.join(farm, "no_addons")  # the addon is not installed
+    # the addon is not installed: fresh user folders of the farm's own
+    for var, sub in (("BLENDER_USER_SCRIPTS", "no_addons"), ("BLENDER_USER_CONFIG", "no_config"),
+                     ("BLENDER_USER_EXTENSIONS", "no_extensions")):
+        env[var] = os.path.join(farm, sub)
     here = os.path.dirname(os.path.abspath(__file__))
-    res = subprocess.run([args.blender, "-b", "--factory-startup", os.path.join(farm, "scene.blend"),
-                          "--python-exit-code", "1", "--python",
-                          os.path.join(here, "blender_farm_check.py"), "--", result],
+    res = subprocess.run(blender_command(args, os.path.join(here, "blender_farm_check.py"), [result],
+                                         blend=os.path.join(farm, "scene.blend")),
                          capture_output=True, text=True, env=env, timeout=120)
     with open(os.path.join(farm, "blender.log"), "w") as f:
         f.write(res.stdout + res.stderr)
@@ -45,13 +76,16 @@ def farm_checks(args, out, env):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
-    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui"])
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat"])
     ap.add_argument("--map", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--samples", type=int, default=256)
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--wrong-library", default="/lib/x86_64-linux-gnu/libm.so.6")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender")
+    ap.add_argument("--bpy", help="the Python of a bpy wheel's environment, instead of --blender")
+    ap.add_argument("--expect-version",
+                    help="fail unless Blender reports this version: 4.5.17, or 3.4 for any 3.4.x")
     args = ap.parse_args()
     for p in (args.zip, args.map):
         if not os.path.isfile(p):
@@ -71,9 +105,25 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     env = dict(os.environ)
     env["BLENDER_USER_SCRIPTS"] = user
+    env["BLENDER_USER_CONFIG"] = os.path.join(out, "user_config")
+    env["BLENDER_USER_EXTENSIONS"] = os.path.join(out, "user_extensions")
     env.pop("IBL_C_LIBRARY", None)
     env["PYTHONDONTWRITEBYTECODE"] = "1"
+    try:
+        version = blender_version(args, env)
+    except (RuntimeError, OSError, subprocess.TimeoutExpired) as e:
+        sys.stderr.write("FAIL: %s\n" % e)
+        return 1
+    print("Blender %s (%s)" % (version, args.bpy or args.blender))
+    want = (args.expect_version or "").split(".")
+    if args.expect_version and version.split(".")[:len(want)] != want:
+        sys.stderr.write("FAIL: expected Blender %s, %s reports %s\n" % (
+            args.expect_version, args.bpy or args.blender, version))
+        return 1
     if args.case == "ui":
+        if args.bpy:
+            sys.stderr.write("FAIL: the UI case needs the Blender binary (a window), not bpy\n")
+            return 1
         # A real window under Xvfb; opening a saved .blend skips the splash screen.
         xvfb = shutil.which("xvfb-run")
         if xvfb is None:
@@ -87,8 +137,8 @@ def main():
                "--python-exit-code", "1", blend, "--python",
                os.path.join(here, "blender_ui_checks.py"), "--", job_path]
     else:
-        cmd = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-               os.path.join(here, "blender_addon_checks.py"), "--", job_path]
+        script = "blender_compat_checks.py" if args.case == "compat" else "blender_addon_checks.py"
+        cmd = blender_command(args, os.path.join(here, script), [job_path])
     start = time.monotonic()
     try:
         res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=280)

@@ -389,6 +389,48 @@ class PackageTest(unittest.TestCase):
         self.assertEqual(prefiltered_ibl.bl_info["blender"], (3, 4, 0))
         self.assertEqual(prefiltered_ibl.bl_info["category"], "Lighting")
 
+    def manifest(self):
+        import tomllib
+        path = os.path.join(os.path.dirname(prefiltered_ibl.__file__), "blender_manifest.toml")
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+
+    def test_manifest_agrees_with_bl_info(self):
+        """3.x reads bl_info, 4.2+ the manifest: the same add-on either way."""
+        m = self.manifest()
+        info = prefiltered_ibl.bl_info
+        self.assertEqual(m["schema_version"], "1.0.0")
+        self.assertEqual(m["id"], os.path.basename(os.path.dirname(prefiltered_ibl.__file__)))
+        self.assertEqual(m["type"], "add-on")
+        self.assertEqual(m["name"], info["name"])
+        self.assertEqual(tuple(int(x) for x in m["version"].split(".")), info["version"])
+        self.assertEqual(m["maintainer"], info["author"])
+
+    def test_manifest_fields_as_blender_validates_them(self):
+        """The rules of Blender's `extension validate` (4.2 manual, Extensions > Getting
+        started): a tagline of at most 64 characters without a final full stop, SPDX licences,
+        a platform list that matches the bundled library, a reason for each permission."""
+        m = self.manifest()
+        self.assertLessEqual(len(m["tagline"]), 64)
+        self.assertFalse(m["tagline"].endswith("."))
+        self.assertTrue(all(x.startswith("SPDX:") for x in m["license"]))
+        self.assertEqual(m["platforms"], ["linux-x64"])
+        self.assertEqual(set(m["permissions"]), {"files"})
+        self.assertTrue(all(v and not v.endswith(".") and len(v) <= 64 for v in m["permissions"].values()))
+        lo = tuple(int(x) for x in m["blender_version_min"].split("."))
+        hi = tuple(int(x) for x in m["blender_version_max"].split("."))
+        self.assertEqual(lo, (4, 2, 0))
+        self.assertLess(lo, hi)
+        # every version tested from PyPI (scripts/blender-versions.txt) lies in the range
+        versions = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                                "blender-versions.txt")
+        with open(versions) as f:
+            tested = [l.split() for l in f if l[:1].isdigit()]
+        for version, source, _ in tested:
+            if source == "pypi":
+                v = tuple(int(x) for x in version.split("."))
+                self.assertTrue(lo <= v < hi, version)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
