@@ -32,14 +32,16 @@ fi
 # (OpenImageIO, requests, zstandard, cython), so from PyPI come only bpy and, where Debian's
 # numpy 1.24 is too old for it (4.5+ ask for >=1.26,<2), numpy 1.26. An environment counts as
 # made only when `import bpy` reports the version asked for; one that does not is made anew, so a
-# broken cache can never pass for a good one. A version that cannot be installed stops this
-# script with the reason, and its tests fail (they never skip).
+# broken cache can never pass for a good one. A version that cannot be installed is reported
+# here and its reason kept in bpy-VERSION.failed, which its tests print when they fail (they
+# never skip); the other versions are still installed.
 cache="${IBL_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/prefiltered-ibl}"
 mkdir -p "$cache"
 check_bpy() {  # VENV VERSION: the environment imports bpy of that version
   "$1/bin/python" -c "import sys, bpy; sys.exit(bpy.app.version_string.split()[0] != '$2')" \
     >/dev/null 2>&1
 }
+failed=()
 while read -r version source _depth; do
   case "$version" in ''|'#'*) continue ;; esac
   [ "$source" = pypi ] || continue
@@ -49,16 +51,22 @@ while read -r version source _depth; do
     continue
   fi
   echo "bpy $version: making $venv"
-  rm -rf "$venv"
-  /usr/bin/python3 -m venv --system-site-packages "$venv"
-  if ! "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-        "bpy==$version" "numpy>=1.26,<2"; then
-    echo "install-deps: could not install bpy $version from PyPI into $venv" >&2
-    exit 1
+  rm -rf "$venv" "$venv.failed"
+  log="$cache/bpy-$version.log"
+  if ! { /usr/bin/python3 -m venv --system-site-packages "$venv" &&
+         "$venv/bin/python" -m pip install -q --disable-pip-version-check \
+           "bpy==$version" "numpy>=1.26,<2"; } >"$log" 2>&1; then
+    { echo "pip could not install bpy $version into $venv:"; tail -n 20 "$log"; } >"$venv.failed"
+  elif ! check_bpy "$venv" "$version"; then
+    echo "bpy $version is installed in $venv but \`import bpy\` fails or reports another version" >"$venv.failed"
+  else
+    touch "$venv/.made"
+    continue
   fi
-  if ! check_bpy "$venv" "$version"; then
-    echo "install-deps: bpy $version installed in $venv but \`import bpy\` fails or reports another version" >&2
-    exit 1
-  fi
-  touch "$venv/.made"
+  rm -rf "$venv"  # half made: never mistaken for an environment
+  cat "$venv.failed" >&2
+  failed+=("$version")
 done < "$(dirname "$0")/blender-versions.txt"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "install-deps: bpy ${failed[*]} could not be installed; their tests will fail with the reason" >&2
+fi

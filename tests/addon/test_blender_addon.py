@@ -34,8 +34,12 @@ def blender_version(args, env):
     """The version string the Blender that runs the tests reports, or raises with the reason."""
     if args.bpy:
         if not os.path.isfile(args.bpy):
-            raise RuntimeError("the bpy environment %s does not exist: run scripts/install-deps.sh"
-                               % os.path.dirname(os.path.dirname(args.bpy)))
+            venv = os.path.dirname(os.path.dirname(args.bpy))
+            reason = "run scripts/install-deps.sh"
+            if os.path.isfile(venv + ".failed"):
+                with open(venv + ".failed") as f:
+                    reason = "scripts/install-deps.sh could not install it: " + f.read().strip()
+            raise RuntimeError("the bpy environment %s does not exist: %s" % (venv, reason))
         cmd = [args.bpy, "-c", "import bpy; print('VERSION', bpy.app.version_string)"]
     else:
         cmd = [args.blender, "-b", "--factory-startup", "--python-expr",
