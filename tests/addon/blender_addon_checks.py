@@ -64,6 +64,11 @@ def install_addon():
 
 # --- a recording stand-in for UILayout, so the panel's draw() runs headless ------------------
 
+# The icon names of this Blender version (icons come and go between releases; a name that is
+# not there makes the real draw() raise).
+ICONS = set(bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys())
+
+
 class FakeLayout:
     def __init__(self, log):
         self.log = log
@@ -75,14 +80,21 @@ class FakeLayout:
 
     row = column = box = split = column_flow = grid_flow = _child
 
+    def _icon(self, icon):
+        if icon not in ICONS:
+            self.log.append(("bad_icon", icon))
+
     def label(self, text="", icon="NONE", **k):
+        self._icon(icon)
         self.log.append(("label", text, icon))
 
-    def prop(self, data, prop, **k):
+    def prop(self, data, prop, icon="NONE", **k):
+        self._icon(icon)
         getattr(data, prop)  # the property must exist
         self.log.append(("prop", prop))
 
-    def operator(self, idname, **k):
+    def operator(self, idname, icon="NONE", **k):
+        self._icon(icon)
         mod, name = idname.split(".")
         getattr(getattr(bpy.ops, mod), name).get_rna_type()  # the operator must exist
         self.log.append(("operator", idname))
@@ -505,6 +517,8 @@ def case_click_through(map_path, sun_expected):
     log = draw_panel()
     check("panel draws before Analyze", any(x == ("operator", "prefiltered_ibl.analyze") for x in log),
           detail="; ".join(labels(log))[:300])
+    bad = sorted({x[1] for x in log if x[0] == "bad_icon"})
+    check("every icon the panel uses exists in this Blender", not bad, detail=str(bad))
 
     res, err = call("prefiltered_ibl.analyze")
     check("Analyze finished", res == {"FINISHED"}, detail=err)
@@ -513,6 +527,8 @@ def case_click_through(map_path, sun_expected):
           a is not None and a["has_sun"] == sun_expected,
           value=None if a is None else a["share"], detail=None if a is None else a["reason"])
     log = draw_panel()
+    bad = sorted({x[1] for x in log if x[0] == "bad_icon"})
+    check("every icon of the panel after Analyze exists in this Blender", not bad, detail=str(bad))
     want = "Dominant light: yes" if sun_expected else "Dominant light: none"
     check("panel shows the analysis", any(t.startswith(want) for t in labels(log)),
           detail="; ".join(labels(log))[:400])
