@@ -1,4 +1,4 @@
-// `ibl export-blender SCENE -o SCRIPT.py`: a Blender 3.4 script that builds the scene for
+// `ibl export-blender SCENE -o SCRIPT.py`: a Blender (3.4 to 5.0) script that builds the scene for
 // Cycles (core/include/ibl/blender_export.h). builtin:sky is written as an EXR beside the
 // script (SCRIPT_sky.exr) so that Blender can load it.
 #include <cstdio>
@@ -83,7 +83,7 @@ void run_export_blender(const ExportBlenderArgs& a) {
 
 void add_export_blender_command(CLI::App& app) {
   auto args = std::make_shared<ExportBlenderArgs>();
-  CLI::App* cmd = app.add_subcommand("export-blender", "Write a Blender 3.4 script that builds the scene for Cycles");
+  CLI::App* cmd = app.add_subcommand("export-blender", "Write a Blender (3.4 to 5.0) script that builds the scene for Cycles");
   cmd->add_option("scene", args->scene, "Scene file (.json, see docs/scene_format.md)")->required();
   cmd->add_option("-o,--output", args->output, "The Python script to write")->required();
   cmd->add_option("--render-output", args->render_output,

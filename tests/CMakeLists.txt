@@ -9,6 +9,16 @@
 find_package(Python3 COMPONENTS Interpreter)
 # The Debian interpreter has numpy and OpenImageIO's bindings; a python3 earlier on PATH may not.
 set(IBL_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and OpenImageIO for the tests")
+# Where scripts/install-deps.sh keeps what is slow to make (the bpy wheels' environments), as
+# it computes it: $IBL_CACHE_DIR, else $XDG_CACHE_HOME/prefiltered-ibl, else ~/.cache/prefiltered-ibl.
+set(_default_cache "$ENV{HOME}/.cache/prefiltered-ibl")
+if(DEFINED ENV{XDG_CACHE_HOME} AND NOT "$ENV{XDG_CACHE_HOME}" STREQUAL "")
+  set(_default_cache "$ENV{XDG_CACHE_HOME}/prefiltered-ibl")
+endif()
+if(DEFINED ENV{IBL_CACHE_DIR} AND NOT "$ENV{IBL_CACHE_DIR}" STREQUAL "")
+  set(_default_cache "$ENV{IBL_CACHE_DIR}")
+endif()
+set(IBL_CACHE_DIR "${_default_cache}" CACHE PATH "Where scripts/install-deps.sh keeps the bpy environments")
 foreach(suite core cli plugin addon reference)
   add_subdirectory(${suite})
 endforeach()

@@ -15,16 +15,8 @@ set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_addon.py)
 
 # The support matrix: one line a Blender version in scripts/blender-versions.txt. "debian" is the
 # distribution's blender binary; "pypi" a bpy wheel in its own environment that
-# scripts/install-deps.sh made under the cache folder. A missing or wrong environment fails its
+# scripts/install-deps.sh made under IBL_CACHE_DIR (tests/CMakeLists.txt). A missing or wrong environment fails its
 # tests with the reason (test_blender_addon.py --expect-version); nothing is skipped.
-set(_default_cache "$ENV{HOME}/.cache/prefiltered-ibl")
-if(DEFINED ENV{XDG_CACHE_HOME} AND NOT "$ENV{XDG_CACHE_HOME}" STREQUAL "")
-  set(_default_cache "$ENV{XDG_CACHE_HOME}/prefiltered-ibl")
-endif()
-if(DEFINED ENV{IBL_CACHE_DIR} AND NOT "$ENV{IBL_CACHE_DIR}" STREQUAL "")
-  set(_default_cache "$ENV{IBL_CACHE_DIR}")
-endif()
-set(IBL_CACHE_DIR "${_default_cache}" CACHE PATH "Where scripts/install-deps.sh keeps the bpy environments")
 set(_versions_file ${PROJECT_SOURCE_DIR}/scripts/blender-versions.txt)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_versions_file})
 file(STRINGS ${_versions_file} _version_lines REGEX "^[0-9]")

@@ -29,3 +29,13 @@ add_test(NAME reference_cycles
                  --ibl $<TARGET_FILE:ibl> --examples ${PROJECT_SOURCE_DIR}/examples
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cycles_reference)
 set_tests_properties(reference_cycles PROPERTIES LABELS "blender" TIMEOUT 600)
+
+# `ibl export-blender`'s script on every Blender of scripts/blender-versions.txt: it runs, and a
+# diffuse scene renders as on 3.4 within Cycles' noise (measured per run from two 3.4 seeds).
+add_test(NAME export_blender_versions
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_export_versions.py
+                 --ibl $<TARGET_FILE:ibl> --scene ${CMAKE_CURRENT_SOURCE_DIR}/export_versions_scene.json
+                 --every-material ${PROJECT_SOURCE_DIR}/examples/five_spheres.json
+                 --versions ${PROJECT_SOURCE_DIR}/scripts/blender-versions.txt
+                 --cache-dir ${IBL_CACHE_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/export_versions)
+set_tests_properties(export_blender_versions PROPERTIES LABELS "blender" TIMEOUT 600)

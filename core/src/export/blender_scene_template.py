@@ -5,6 +5,28 @@ import sys
 import bpy
 from mathutils import Matrix, Vector
 
+# The Blender releases differ in a few calls this script makes; it runs standalone, so the
+# branches are here (the addon keeps the same facts in addon/prefiltered_ibl/compat.py).
+VERSION = tuple(bpy.app.version)
+
+
+def node_tree(idblock):
+    """The world's or material's node tree (5.0 deprecated use_nodes: always nodes)."""
+    if VERSION < (5, 0, 0):
+        idblock.use_nodes = True
+    return idblock.node_tree
+
+
+def new_group_socket(group, in_out, socket_type, name):
+    """4.0 moved node-group sockets to NodeTree.interface."""
+    if VERSION >= (4, 0, 0):
+        return group.interface.new_socket(name, in_out=in_out, socket_type=socket_type)
+    return (group.inputs if in_out == "INPUT" else group.outputs).new(socket_type, name)
+
+
+# 4.0's OCIO config renamed "Linear" to "Linear Rec.709"
+LINEAR = "Linear Rec.709" if VERSION >= (4, 0, 0) else "Linear"
+
 
 def parse_args(argv):
     """Options after `--`: --output PATH.exr, --samples N, --seed S, --no-objects,
@@ -50,8 +72,7 @@ def empty_scene():
 def make_world(scene):
     world = bpy.data.worlds.new("ibl_world")
     scene.world = world
-    world.use_nodes = True
-    nt = world.node_tree
+    nt = node_tree(world)
     nt.nodes.clear()
     coords = nt.nodes.new("ShaderNodeTexCoord")
     mapping = nt.nodes.new("ShaderNodeMapping")
@@ -61,7 +82,7 @@ def make_world(scene):
     mapping.inputs["Rotation"].default_value = (0.0, 0.0, WORLD["rotation"])
     env = nt.nodes.new("ShaderNodeTexEnvironment")
     image = bpy.data.images.load(WORLD["map"], check_existing=True)
-    image.colorspace_settings.name = "Linear"
+    image.colorspace_settings.name = LINEAR
     env.image = image
     env.interpolation = "Linear"
     env.projection = "EQUIRECTANGULAR"
@@ -82,8 +103,7 @@ def make_material(spec, black):
     if black:  # only shadows and occlusion: the objects reflect nothing
         spec = dict(spec, albedo=[0.0, 0.0, 0.0], specular=[0.0, 0.0, 0.0])
     mat = bpy.data.materials.new(spec["name"])
-    mat.use_nodes = True
-    nt = mat.node_tree
+    nt = node_tree(mat)
     nt.nodes.clear()
     out = nt.nodes.new("ShaderNodeOutputMaterial")
     diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
@@ -92,9 +112,13 @@ def make_material(spec, black):
     glossy = nt.nodes.new("ShaderNodeBsdfGlossy")
     # Multiple-scattering GGX keeps the energy a rough lobe would lose, like the seed's
     # normalised Phong lobe (a constant map stays constant).
-    glossy.distribution = "SHARP" if spec["mirror"] else "MULTI_GGX"
+    # A mirror: SHARP before 4.0, which removed it (GGX at roughness 0 is the same delta lobe).
+    if spec["mirror"]:
+        glossy.distribution = "SHARP" if VERSION < (4, 0, 0) else "GGX"
+    else:
+        glossy.distribution = "MULTI_GGX"
     glossy.inputs["Color"].default_value = tuple(spec["specular"]) + (1.0,)
-    glossy.inputs["Roughness"].default_value = spec["roughness"]
+    glossy.inputs["Roughness"].default_value = 0.0 if spec["mirror"] else spec["roughness"]
     mix = spec["mix"]
     if mix <= 0.0:
         nt.links.new(diffuse.outputs["BSDF"], out.inputs["Surface"])
@@ -123,8 +147,8 @@ def point_sphere(scene, item, material):
     obj = bpy.data.objects.new(item["name"], mesh)
     obj.location = item["center"]
     group = bpy.data.node_groups.new(item["name"] + "_to_points", "GeometryNodeTree")
-    group.inputs.new("NodeSocketGeometry", "Geometry")
-    group.outputs.new("NodeSocketGeometry", "Geometry")
+    new_group_socket(group, "INPUT", "NodeSocketGeometry", "Geometry")
+    new_group_socket(group, "OUTPUT", "NodeSocketGeometry", "Geometry")
     gin = group.nodes.new("NodeGroupInput")
     gout = group.nodes.new("NodeGroupOutput")
     to_points = group.nodes.new("GeometryNodeMeshToPoints")
@@ -217,8 +241,7 @@ def make_floor(scene):
     mesh.from_pydata([(-s, -s, h), (s, -s, h), (s, s, h), (-s, s, h)], [], [(0, 1, 2, 3)])
     mesh.update()
     mat = bpy.data.materials.new("ibl_floor_white")
-    mat.use_nodes = True
-    nt = mat.node_tree
+    nt = node_tree(mat)
     nt.nodes.clear()
     d = nt.nodes.new("ShaderNodeBsdfDiffuse")
     d.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
@@ -283,6 +306,8 @@ def setup_render(scene, args):
     v.exposure = 0.0
     v.gamma = 1.0
     s = scene.render.image_settings
+    if VERSION >= (5, 0, 0):  # 5.0: multilayer EXR is a media type of its own
+        s.media_type = "MULTI_LAYER_IMAGE"
     s.file_format = "OPEN_EXR_MULTILAYER"
     s.color_depth = "32"
     s.exr_codec = "ZIP"
