@@ -7,6 +7,8 @@ set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
+# Mesa (libgl1-mesa-dri, libegl-mesa0): EEVEE renders on the CPU through llvmpipe and
+# surfaceless EGL, with no window and no GPU (tests/addon/blender_eevee_checks.py).
 PACKAGES=(
   cmake ninja-build g++ pkg-config git ccache
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libtbb-dev
@@ -14,6 +16,7 @@ PACKAGES=(
   python3-numpy python3-openimageio python3-matplotlib
   blender blender-data povray xvfb xauth
   python3-venv python3-requests python3-zstandard cython3
+  libgl1-mesa-dri libegl1 libegl-mesa0 libgbm1
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -55,6 +55,9 @@ foreach(_line IN LISTS _version_lines)
     ibl_addon_test(${_version} sun studio 128 300 "${_args}")
     ibl_addon_test(${_version} nosun courtyard 128 300 "${_args}")
     ibl_addon_test(${_version} errors sunrise 1 120 "${_args}")
+    # EEVEE on the CPU (Mesa llvmpipe through surfaceless EGL): shadows, five spheres against
+    # Cycles, and on 4.2+ EEVEE Next's own world sun against the split.
+    ibl_addon_test(${_version} eevee sunrise 1 900 "${_args};--timeout;880")
   else()
     ibl_addon_test(${_version} smoke sunrise 128 300 "${_args}")
   endif()

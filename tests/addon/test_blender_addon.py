@@ -80,13 +80,14 @@ def farm_checks(args, out, env):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
-    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat"])
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat", "eevee"])
     ap.add_argument("--map", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--samples", type=int, default=256)
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--wrong-library", default="/lib/x86_64-linux-gnu/libm.so.6")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender")
+    ap.add_argument("--timeout", type=int, default=280, help="seconds Blender may take")
     ap.add_argument("--bpy", help="the Python of a bpy wheel's environment, instead of --blender")
     ap.add_argument("--expect-version",
                     help="fail unless Blender reports this version: 4.5.17, or 3.4 for any 3.4.x")
@@ -141,13 +142,14 @@ def main():
                "--python-exit-code", "1", blend, "--python",
                os.path.join(here, "blender_ui_checks.py"), "--", job_path]
     else:
-        script = "blender_compat_checks.py" if args.case == "compat" else "blender_addon_checks.py"
+        script = {"compat": "blender_compat_checks.py",
+                  "eevee": "blender_eevee_checks.py"}.get(args.case, "blender_addon_checks.py")
         cmd = blender_command(args, os.path.join(here, script), [job_path])
     start = time.monotonic()
     try:
-        res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=280)
+        res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=args.timeout)
     except subprocess.TimeoutExpired as e:
-        sys.stderr.write("FAIL: Blender did not finish in 280 s\n")
+        sys.stderr.write("FAIL: Blender did not finish in %d s\n" % args.timeout)
         return 1
     elapsed = time.monotonic() - start
     with open(os.path.join(out, "blender.log"), "w") as f:
