@@ -29,6 +29,9 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 # folder makes hits independent of where the checkout lies.
 if command -v ccache >/dev/null; then
   export CCACHE_BASEDIR="$PWD"
+  # -g (the sanitizer build) would otherwise put the build folder into every hash, and CI
+  # builds each run in a fresh clone elsewhere: no hit, 25 minutes of compiling on 2 cores.
+  export CCACHE_NOHASHDIR=1
   cmake_args+=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 cmake -S . -B "$build" "${generator[@]}" "${cmake_args[@]}"
