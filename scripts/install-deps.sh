@@ -42,7 +42,7 @@ cache="${IBL_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/prefiltered-ibl}"
 mkdir -p "$cache"
 check_bpy() {  # VENV VERSION: the environment imports bpy of that version
   "$1/bin/python" -c "import sys, bpy; sys.exit(bpy.app.version_string.split()[0] != '$2')" \
-    >/dev/null 2>&1
+    </dev/null >/dev/null 2>&1
 }
 failed=()
 while read -r version source _depth; do
@@ -56,9 +56,10 @@ while read -r version source _depth; do
   echo "bpy $version: making $venv"
   rm -rf "$venv" "$venv.failed"
   log="$cache/bpy-$version.log"
+  # </dev/null: nothing in here may read the versions file the loop reads
   if ! { /usr/bin/python3 -m venv --system-site-packages "$venv" &&
          "$venv/bin/python" -m pip install -q --disable-pip-version-check \
-           "bpy==$version" "numpy>=1.26,<2"; } >"$log" 2>&1; then
+           "bpy==$version" "numpy>=1.26,<2"; } </dev/null >"$log" 2>&1; then
     { echo "pip could not install bpy $version into $venv:"; tail -n 20 "$log"; } >"$venv.failed"
   elif ! check_bpy "$venv" "$version"; then
     echo "bpy $version is installed in $venv but \`import bpy\` fails or reports another version" >"$venv.failed"

@@ -120,10 +120,15 @@ def light_shadow(light):
 
 
 def set_light_exposure_neutral(light):
-    """4.5 added Light.exposure (strength = energy * 2^exposure); the lamp's energy is set as
-    E_sun, so the exposure must be 0 (a reused lamp may carry another)."""
+    """The lamp emits energy * colour and nothing else.
+
+    4.5 added Light.exposure (strength = energy * 2^exposure) and a colour temperature
+    (use_temperature, which tints the colour); the lamp's energy and colour are set as E_sun,
+    so the exposure must be 0 and the temperature off (a reused lamp may carry either).
+    """
     if at_least(4, 5):
         light.exposure = 0.0
+        light.use_temperature = False
 
 
 def light_scale(light):

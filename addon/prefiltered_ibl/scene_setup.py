@@ -361,6 +361,7 @@ def apply_sun(scene, analysis, stages, strength):
     light.color = [x / peak for x in e] if peak > 0 else (1.0, 1.0, 1.0)
     light.angle = 2.0 * float(analysis["half_angle"])
     compat.set_light_exposure_neutral(light)
+    compat.set_light_shadow(light, True)  # the sun's shadows are the point of the split
     obj = _object(scene, SUN_NAME, light)
     d = sun_world_direction(stages, analysis["direction"])
     obj.location = (0.0, 0.0, 10.0)

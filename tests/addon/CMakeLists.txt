@@ -23,7 +23,15 @@ file(STRINGS ${_versions_file} _version_lines REGEX "^[0-9]")
 find_program(IBL_BLENDER blender)
 find_program(IBL_XVFB_RUN xvfb-run)
 
+# Blender's own limit inside the driver stays under CTest's by what else the driver may run (the
+# version probe up to 60 s; for sun and nosun also the farm copy's render, up to 120 s), so a
+# hang is reported by the driver with Blender's log, not cut off by CTest.
 function(ibl_addon_test version case map samples timeout blender_args)
+  set(_others 90)
+  if(case STREQUAL "sun" OR case STREQUAL "nosun")
+    set(_others 210)
+  endif()
+  math(EXPR _inner "${timeout} - ${_others}")
   set(_name addon_blender_${version}_${case})
   if(NOT map STREQUAL "sunrise" OR case STREQUAL "sun")
     set(_name addon_blender_${version}_${case}_${map})
@@ -32,7 +40,7 @@ function(ibl_addon_test version case map samples timeout blender_args)
            COMMAND ${IBL_TEST_PYTHON} ${_driver} --zip ${IBL_ADDON_ZIP} --case ${case}
                    --map ${IBL_BLENDER_DATA_DIR}/${map}.exr --samples ${samples}
                    --out ${CMAKE_CURRENT_BINARY_DIR}/blender_${version}_${case}_${map}
-                   ${blender_args})
+                   --timeout ${_inner} ${blender_args})
   set_tests_properties(${_name} PROPERTIES LABELS "blender" TIMEOUT ${timeout})
 endfunction()
 
@@ -47,25 +55,25 @@ foreach(_line IN LISTS _version_lines)
   else()
     set(_args --bpy ${IBL_CACHE_DIR}/bpy-${_version}/bin/python --expect-version ${_version})
   endif()
-  ibl_addon_test(${_version} compat sunrise 1 120 "${_args}")
+  ibl_addon_test(${_version} compat sunrise 1 180 "${_args}")
   if(_depth STREQUAL "full")
     # sunrise: a sun (0.7 deg, 72% of the light); studio: a softbox the analysis takes as the
     # dominant light (6.3 deg, 67%); courtyard: no dominant light.
-    ibl_addon_test(${_version} sun sunrise 128 300 "${_args}")
-    ibl_addon_test(${_version} sun studio 128 300 "${_args}")
-    ibl_addon_test(${_version} nosun courtyard 128 300 "${_args}")
-    ibl_addon_test(${_version} errors sunrise 1 120 "${_args}")
+    ibl_addon_test(${_version} sun sunrise 128 500 "${_args}")
+    ibl_addon_test(${_version} sun studio 128 500 "${_args}")
+    ibl_addon_test(${_version} nosun courtyard 128 500 "${_args}")
+    ibl_addon_test(${_version} errors sunrise 1 180 "${_args}")
     # EEVEE on the CPU (Mesa llvmpipe through surfaceless EGL): shadows, five spheres against
     # Cycles, and on 4.2+ EEVEE Next's own world sun against the split.
-    ibl_addon_test(${_version} eevee sunrise 1 900 "${_args};--timeout;880")
+    ibl_addon_test(${_version} eevee sunrise 1 900 "${_args}")
   else()
-    ibl_addon_test(${_version} smoke sunrise 128 300 "${_args}")
+    ibl_addon_test(${_version} smoke sunrise 128 370 "${_args}")
   endif()
   # The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
   # window: the Blender binary under Xvfb (Debian package xvfb); a bpy module has no window.
   if(_source STREQUAL "debian")
     if(IBL_XVFB_RUN)
-      ibl_addon_test(${_version} ui sunrise 1 300 "${_args}")
+      ibl_addon_test(${_version} ui sunrise 1 370 "${_args}")
     else()
       message(STATUS "xvfb-run not found: the addon's UI thread test on ${_version} is not registered")
     endif()

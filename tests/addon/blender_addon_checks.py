@@ -379,8 +379,9 @@ def bilinear_lookup(px, dirs):
 def normal_material():
     """Emits the world normal as colour, 0.5 N + 0.5 (a float render keeps it exact).
 
-    Used instead of the Normal pass: 5.0's multilayer EXR output writes only the Combined
-    pass when rendering from Python (measured on 5.0.1), and this reads the same everywhere.
+    Used instead of the Normal pass: 5.0.1 wrote no Normal pass into the multilayer EXR with
+    use_pass_normal set (it does write the Shadow Catcher pass; the cause was not found), and
+    this reads the same on every version.
     """
     mat = bpy.data.materials.get("ibl_test_normal")
     if mat is not None:

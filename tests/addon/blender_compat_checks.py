@@ -102,10 +102,14 @@ def run():
     check("Light.exposure exists from 4.5 on", hasattr(light, "exposure") == compat.at_least(4, 5))
     if compat.at_least(4, 5):
         light.exposure = 2.0
+        light.use_temperature = True
         scaled = compat.light_scale(light)
         compat.set_light_exposure_neutral(light)
-        check("light_scale is 2^exposure, and the neutral exposure is 0",
-              scaled == 4.0 and light.exposure == 0.0 and compat.light_scale(light) == 1.0)
+        check("light_scale is 2^exposure; neutral: exposure 0, no colour temperature",
+              scaled == 4.0 and light.exposure == 0.0 and compat.light_scale(light) == 1.0
+              and not light.use_temperature)
+    check("Light.use_temperature exists from 4.5 on",
+          hasattr(light, "use_temperature") == compat.at_least(4, 5))
 
     # engines and output
     engines = enum_ids(bpy.types.RenderSettings, "engine")

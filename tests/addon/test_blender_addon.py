@@ -44,7 +44,7 @@ def blender_version(args, env):
     else:
         cmd = [args.blender, "-b", "--factory-startup", "--python-expr",
                "import bpy; print('VERSION', bpy.app.version_string)"]
-    res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
     for line in res.stdout.splitlines():
         if line.startswith("VERSION "):
             return line.split()[1]

@@ -35,7 +35,7 @@ set_tests_properties(reference_cycles PROPERTIES LABELS "blender" TIMEOUT 600)
 add_test(NAME export_blender_versions
          COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_blender_export_versions.py
                  --ibl $<TARGET_FILE:ibl> --scene ${CMAKE_CURRENT_SOURCE_DIR}/export_versions_scene.json
-                 --every-material ${PROJECT_SOURCE_DIR}/examples/five_spheres.json
+                 --every-kind ${CMAKE_CURRENT_SOURCE_DIR}/export_every_kind.json
                  --versions ${PROJECT_SOURCE_DIR}/scripts/blender-versions.txt
                  --cache-dir ${IBL_CACHE_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/export_versions)
 set_tests_properties(export_blender_versions PROPERTIES LABELS "blender" TIMEOUT 600)

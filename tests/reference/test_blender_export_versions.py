@@ -1,7 +1,7 @@
 """`ibl export-blender`'s script renders the same scene on every supported Blender version.
 
     /usr/bin/python3 test_blender_export_versions.py --ibl build/cli/ibl \
-        --scene tests/reference/export_versions_scene.json --every-material examples/five_spheres.json \
+        --scene tests/reference/export_versions_scene.json --every-kind tests/reference/export_every_kind.json \
         --versions scripts/blender-versions.txt \
         --cache-dir ~/.cache/prefiltered-ibl --out build/tests/reference/export_versions
 
@@ -12,9 +12,12 @@ bpy wheel of scripts/blender-versions.txt at seed 1, then compares each render w
 tenth of the brightest block, whichever is larger (so a dark block is judged in absolute
 terms). A version passes when its worst block differs from 3.4 by no more than three times the
 noise floor's worst block (and 2% at least), and its whole image mean by no more than 1%.
-Each version also renders the export of --every-material (every material kind the script
-makes: diffuse, Multi-GGX glossy, mirror) at 80x45 and 4 samples, which must succeed and give
-a finite, non-black image. A version whose environment is missing fails with the reason.
+Each version also renders the export of --every-kind (every object and material kind the
+script builds: sphere, box, plane, a mesh with vertex normals; diffuse, Multi-GGX glossy,
+mirror) at 4 samples, with and without its objects: both must render, finite, and the objects
+must change the image (their pixels' mean differs from the background by over 5%). A version
+whose environment is missing or reports another version fails with the reason, and so does a
+versions file that names no bpy version.
 """
 import argparse
 import os
@@ -70,7 +73,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ibl", required=True)
     ap.add_argument("--scene", required=True)
-    ap.add_argument("--every-material", required=True)
+    ap.add_argument("--every-kind", required=True)
     ap.add_argument("--versions", required=True)
     ap.add_argument("--cache-dir", required=True)
     ap.add_argument("--out", required=True)
@@ -82,9 +85,9 @@ def main():
     script = os.path.join(out, "scene.py")
     subprocess.run([args.ibl, "export-blender", args.scene, "-o", script, "--width", "160",
                     "--height", "90", "--samples", "64"], check=True)
-    every = os.path.join(out, "every_material.py")
-    subprocess.run([args.ibl, "export-blender", args.every_material, "-o", every, "--width", "80",
-                    "--height", "45", "--samples", "4"], check=True)
+    every = os.path.join(out, "every_kind.py")
+    subprocess.run([args.ibl, "export-blender", args.every_kind, "-o", every, "--samples", "4"],
+                   check=True)
     env = dict(os.environ)
     for var in ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS"):
         env[var] = os.path.join(out, "user", var.lower())
@@ -106,6 +109,8 @@ def main():
         floor_worst, floor_mean, limit))
     with open(args.versions) as f:
         lines = [l.split() for l in f if l[:1].isdigit()]
+    if not any(source == "pypi" for _, source, _ in lines):
+        failures.append("%s names no bpy version to compare with 3.4" % args.versions)
     for version, source, _ in lines:
         if source != "pypi":
             continue
@@ -119,14 +124,24 @@ def main():
             failures.append("Blender %s: %s" % (version, reason))
             continue
         try:
+            got = subprocess.run([python, "-c", "import bpy; print(bpy.app.version_string.split()[0])"],
+                                 capture_output=True, text=True, env=env, timeout=60).stdout.strip()
+            if got != version:
+                raise RuntimeError("%s reports Blender %r" % (python, got))
             t = render([python, BPY_RUN, "-", script, "--", "--output", path, "--seed", "1"], env,
                        path + ".log")
             worst, mean = compare(renders["3.4"], combined(path))
-            every_path = os.path.join(out, "every_material_%s.exr" % version)
-            render([python, BPY_RUN, "-", every, "--", "--output", every_path], env, every_path + ".log")
-            lum = luminance(combined(every_path))
-            if not np.isfinite(lum).all() or lum.mean() <= 0:
-                raise RuntimeError("%s: the every-material render is black or not finite" % every_path)
+            with_objects = os.path.join(out, "every_kind_%s.exr" % version)
+            without = os.path.join(out, "every_kind_%s_empty.exr" % version)
+            render([python, BPY_RUN, "-", every, "--", "--output", with_objects], env, with_objects + ".log")
+            render([python, BPY_RUN, "-", every, "--", "--output", without, "--no-objects"], env,
+                   without + ".log")
+            a, b = luminance(combined(with_objects)), luminance(combined(without))
+            if not (np.isfinite(a).all() and np.isfinite(b).all()):
+                raise RuntimeError("%s: not finite" % with_objects)
+            changed = float(np.abs(a - b).mean() / b.mean())
+            if changed <= 0.05:
+                raise RuntimeError("%s: the objects change the image by only %.3f" % (with_objects, changed))
         except (RuntimeError, subprocess.TimeoutExpired) as e:
             failures.append("Blender %s: the exported script failed: %s" % (version, e))
             continue

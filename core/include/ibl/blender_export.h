@@ -1,4 +1,4 @@
-// The Blender exporter: a self-contained Python script for Blender 3.4 that builds a scene of
+// The Blender exporter: a self-contained Python script for Blender 3.4 to 5.0 that builds a scene of
 // the tracer (scene.h) for Cycles, as the independent reference of tests/reference/ (DESIGN.md
 // sections 5 and 7).
 //

@@ -229,7 +229,8 @@ def mesh_object(scene, item, material):
     mesh.update()
     if item.get("loop_normals"):
         mesh.polygons.foreach_set("use_smooth", [True] * len(mesh.polygons))
-        mesh.use_auto_smooth = True
+        if VERSION < (4, 1, 0):  # 4.1 removed auto smooth: custom normals apply as they are
+            mesh.use_auto_smooth = True
         mesh.normals_split_custom_set(item["loop_normals"])
     return link(scene, bpy.data.objects.new(item["name"], mesh), material)
 
