@@ -63,11 +63,13 @@ foreach(_line IN LISTS _version_lines)
     ibl_addon_test(${_version} sun studio 128 500 "${_args}")
     ibl_addon_test(${_version} nosun courtyard 128 500 "${_args}")
     ibl_addon_test(${_version} errors sunrise 1 180 "${_args}")
-    # EEVEE on the CPU (Mesa llvmpipe through surfaceless EGL): shadows, five spheres against
-    # Cycles, and on 4.2+ EEVEE Next's own world sun against the split.
-    ibl_addon_test(${_version} eevee sunrise 1 900 "${_args}")
   else()
     ibl_addon_test(${_version} smoke sunrise 128 370 "${_args}")
+  endif()
+  # EEVEE on the CPU (Mesa llvmpipe through surfaceless EGL): shadows, five spheres against
+  # Cycles, and on 4.2+ EEVEE Next's own world sun against the split.
+  if(_depth MATCHES "full|eevee")
+    ibl_addon_test(${_version} eevee sunrise 1 900 "${_args}")
   endif()
   # The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
   # window: the Blender binary under Xvfb (Debian package xvfb); a bpy module has no window.
