@@ -28,7 +28,8 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "cycles"))
+from cycles_common import export_script, rgb_of  # noqa: E402
 from reference_util import luminance, read_channels, require_program  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -38,9 +39,8 @@ BLOCK = 16
 
 def combined(path):
     ch = read_channels(path)
-    names = {n.split(".")[-2] + "." + n.split(".")[-1]: n for n in ch if n.count(".") >= 2}
     try:
-        return np.stack([ch[names["Combined." + c]] for c in "RGB"], axis=-1)
+        return rgb_of(ch, "Combined")
     except KeyError:
         raise RuntimeError("%s has no Combined pass (channels %s)" % (path, sorted(ch)))
 
@@ -83,11 +83,9 @@ def main():
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     script = os.path.join(out, "scene.py")
-    subprocess.run([args.ibl, "export-blender", args.scene, "-o", script, "--width", "160",
-                    "--height", "90", "--samples", "64"], check=True)
+    export_script(args.ibl, args.scene, script, 64, 160, 90)
     every = os.path.join(out, "every_kind.py")
-    subprocess.run([args.ibl, "export-blender", args.every_kind, "-o", every, "--samples", "4"],
-                   check=True)
+    export_script(args.ibl, args.every_kind, every, 4, 160, 90)
     env = dict(os.environ)
     for var in ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_EXTENSIONS"):
         env[var] = os.path.join(out, "user", var.lower())
