@@ -4,7 +4,8 @@
 #   on 3.x  as a legacy add-on (Edit > Preferences > Add-ons > Install..., which reads bl_info),
 #   on 4.2+ as an Extension (Edit > Preferences > Get Extensions > Install from Disk..., which
 #           finds blender_manifest.toml in the zip's single top-level folder).
-set(IBL_ADDON_MODULES __init__ compat jobs lobes manifest native operators panels paths pipeline properties
+set(IBL_ADDON_MODULES __init__ balance compat jobs live_link lobes manifest native operators panels paths pipeline
+    preview properties
     rotation scene_setup world_source)
 list(TRANSFORM IBL_ADDON_MODULES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/prefiltered_ibl/ OUTPUT_VARIABLE IBL_ADDON_PY)
 list(TRANSFORM IBL_ADDON_PY APPEND .py)

@@ -115,8 +115,12 @@ def _needed_lobes(scene, settings):
 # --- the operator base: prepare (main) -> work (thread) -> finish (main) ---------------------
 
 class _JobOperator:
-    bl_options = {"REGISTER"}
+    # One undo step when the operator finishes (wm_operator_finished pushes it for a modal
+    # operator too): Ctrl+Z after Apply undoes exactly the Apply.
+    bl_options = {"REGISTER", "UNDO"}
     label = "job"
+    # the result properties a failure clears, so an old result never stands beside a new error
+    result_props = ()
 
     _job = None
     _timer = None
@@ -140,7 +144,11 @@ class _JobOperator:
         text = error_text(e)
         self.report({"ERROR"}, "%s: %s" % (self.label, text))
         if world is not None:
-            world.prefiltered_ibl.last_error = "%s: %s" % (self.label, text)
+            st = world.prefiltered_ibl
+            st.last_error = "%s: %s" % (self.label, text)
+            st.last_message = ""
+            for prop in self.result_props:
+                setattr(st, prop, "")
         return {"CANCELLED"}
 
     def _done(self, context, result):
@@ -215,12 +223,25 @@ class _JobOperator:
         return self._done(context, self._job.result)
 
 
+def user_strength(world, strength):
+    """The Background strength the user set: Apply's sky scale (balance.py) taken out."""
+    applied = world.prefiltered_ibl.applied() or {}
+    k = applied.get("sky_scale", 1.0)
+    return strength / k if k > 0 else strength
+
+
 def _source(context):
-    """(world, settings, lib, path, stages, strength, warnings) for the operators."""
+    """(world, settings, lib, path, stages, strength, warnings) for the operators.
+
+    A packed image is unpacked beside the .blend here (the panel only names it)."""
     world = _world(context)
     lib = library()
-    path, stages, strength, warnings, _ = scene_setup.source_for(world)
-    return world, world.prefiltered_ibl, lib, path, stages, strength, warnings
+    src = scene_setup.source_for(world, blend_path(), unpack=True)
+    strength = user_strength(world, src["strength"])
+    return world, world.prefiltered_ibl, lib, src["path"], src["stages"], strength, list(src["warnings"])
+
+
+PREVIEW_WIDTH = 256
 
 
 def _maps_folder(lib, path, required):
@@ -235,6 +256,9 @@ def _maps_folder(lib, path, required):
 
 def _store_analysis(settings, analysis, path, stages, strength, warnings):
     a = dict(analysis)
+    rgba = a.pop("preview", None)
+    if rgba is not None:
+        scene_setup.set_preview(settings.id_data, rgba)
     a["source_path"] = path
     a["stages"] = stages
     a["strength"] = strength
@@ -264,12 +288,15 @@ class PREFILTEREDIBL_OT_analyze(_JobOperator, bpy.types.Operator):
     bl_description = "Find the map's dominant light: its direction, size and share of the light"
     label = "Analyze"
 
+    result_props = ("analysis_json",)
+
     def prepare(self, context):
         world, settings, lib, path, stages, strength, warnings = _source(context)
         folder = _maps_folder(lib, path, required=False)
+        sun_settings = pipeline.analysis_settings(settings.force_sun, settings.min_share)
 
         def work(progress):
-            return pipeline.analyze(lib, path, folder, progress)
+            return pipeline.analyze(lib, path, folder, progress, sun_settings, PREVIEW_WIDTH)
 
         def finish(context, result):
             a = _store_analysis(settings, result, path, stages, strength, warnings)
@@ -284,7 +311,7 @@ def _prefilter_store(settings, result, path, lobes):
     r = {"hash": result["hash"], "source_path": path,
          "lobes": [l if isinstance(l, str) else float(l) for l in lobes],
          "maps": {k: paths.to_blender_relative(v, blend) for k, v in result["maps"].items()},
-         "made": result["made"], "reused": result["reused"]}
+         "made": result["made"], "reused": result["reused"], "errors": result.get("errors", {})}
     settings.prefilter_json = json.dumps(r)
     return r
 
@@ -295,15 +322,17 @@ class PREFILTEREDIBL_OT_prefilter(_JobOperator, bpy.types.Operator):
     bl_description = ("Make the diffuse map and the Phong maps for the lobes the scene's materials use, "
                       "beside the .blend; maps of an unchanged input are reused")
     label = "Prefilter"
+    result_props = ("prefilter_json",)
 
     def prepare(self, context):
         world, settings, lib, path, stages, strength, warnings = _source(context)
         folder = _maps_folder(lib, path, required=True)
         lobes = _needed_lobes(context.scene, settings)
         tol = settings.tolerance
+        verify = settings.check_accuracy
 
         def work(progress):
-            return pipeline.prefilter(lib, path, folder, lobes, tol, progress)
+            return pipeline.prefilter(lib, path, folder, lobes, tol, progress, verify)
 
         def finish(context, result):
             _prefilter_store(settings, result, path, lobes)
@@ -324,38 +353,46 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
         folder = _maps_folder(lib, path, required=True)
         lobes = _needed_lobes(context.scene, settings)
         tol = settings.tolerance
+        verify = settings.check_accuracy
+        sun_settings = pipeline.analysis_settings(settings.force_sun, settings.min_share)
 
         def work(progress):
             staged = jobs.StagedProgress(progress, [1, 4])
-            a = pipeline.analyze(lib, path, folder, staged.stage(0))
-            p = pipeline.prefilter(lib, path, folder, lobes, tol, staged.stage(1))
-            return a, p
+            a = pipeline.analyze(lib, path, folder, staged.stage(0), sun_settings, PREVIEW_WIDTH)
+            p = pipeline.prefilter(lib, path, folder, lobes, tol, staged.stage(1), verify)
+            copy = pipeline.copy_source(path, folder)
+            return a, p, copy
 
         def finish(context, result):
-            analysis, pre = result
+            analysis, pre, copy = result
             scene = context.scene
             blend = blend_path()
             if settings.source == "FILE":
                 scene_setup.ensure_world_environment(world, path, blend)
             # the world as it is now (a file source may have just made it)
-            _, st, stren, warns, _ = scene_setup.source_for(world)
-            a = _store_analysis(settings, analysis, path, st, stren, warns)
+            src = scene_setup.source_for(world, blend)
+            user = user_strength(world, src["strength"])
+            a = _store_analysis(settings, analysis, path, src["stages"], user, src["warnings"])
             _prefilter_store(settings, pre, path, lobes)
+            before = settings.applied() or {}
+            scene_setup._note(world, "user_strength", user)
             if a.get("has_sun"):
                 scene_setup.apply_world(world, a["residual"], blend)
-                original = bpy.data.images.get(settings.original_image)
                 if settings.sun_in_background:
-                    scene_setup.apply_camera_background(world, original)
+                    cam = scene_setup.load_image(copy, blend, reuse=before.get("camera_image"))
+                    scene_setup._note(world, "camera_image", cam.name)
+                    scene_setup.apply_camera_background(world, cam)
                 else:
                     scene_setup.remove_camera_background(world)
-            scene_setup.apply_sun(scene, a, st, stren)
+            lamp, lamp_messages = scene_setup.apply_sun(scene, world, a, src)
             scene_setup.apply_ground(scene, settings.ground_height)
             scene_setup.apply_overlay(scene, settings.ground_height, settings.show_floor_overlay)
             maps = dict(pre["maps"])
             if lobes_mod.MIRROR in lobes:
-                maps["mirror"] = path
-            scene_setup.build_node_group(maps, st, stren, blend)
-            for w in warns:
+                maps["mirror"] = copy
+            scene_setup.build_node_group(maps, src["stages"], user, blend)
+            scene_setup.apply_levels(world)
+            for w in src["warnings"] + lamp_messages:
                 self.report({"WARNING"}, w)
             parts = ["world uses the residual" if a.get("has_sun") else "no sun: the world keeps its map",
                      "Sun lamp" if a.get("has_sun") else "no lamp",
@@ -392,8 +429,14 @@ class PREFILTEREDIBL_OT_restore(bpy.types.Operator):
         return _world(context) is not None and running_job() is None
 
     def execute(self, context):
-        scene_setup.restore(context.scene, _world(context))
-        self.report({"INFO"}, "Restored the original world")
+        world = _world(context)
+        kept_group = scene_setup.restore(context.scene, world)
+        text = "Restored the original world"
+        if kept_group:
+            text += "; the node group '%s' is kept: materials use it" % scene_setup.GROUP_NAME
+        world.prefiltered_ibl.last_error = ""
+        world.prefiltered_ibl.last_message = text
+        self.report({"INFO"}, text)
         return {"FINISHED"}
 
 

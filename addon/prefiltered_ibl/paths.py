@@ -51,3 +51,74 @@ def from_blender_path(path, blend_path):
     if path.startswith("//"):
         return os.path.normpath(os.path.join(blend_folder(blend_path), path[2:]))
     return os.path.abspath(path)
+
+
+class MapFileError(Exception):
+    """A map path that is not a readable file (the message says what it is instead)."""
+
+
+def check_map_file(path, what="the map file"):
+    """Raise MapFileError naming `path` when it is missing, a folder or not a regular file."""
+    if not path:
+        raise MapFileError("%s has no path" % what)
+    if os.path.isdir(path):
+        raise MapFileError("%s '%s' is a folder, not an image file" % (what, path))
+    if not os.path.exists(path):
+        raise MapFileError("%s '%s' does not exist" % (what, path))
+    if not os.path.isfile(path):
+        raise MapFileError("%s '%s' is not a regular file (a device, pipe or socket)" % (what, path))
+    if os.path.getsize(path) == 0:
+        raise MapFileError("%s '%s' is empty (0 bytes)" % (what, path))
+
+
+def _same_bytes(path, data):
+    try:
+        if os.path.getsize(path) != len(data):
+            return False
+        with open(path, "rb") as f:
+            return f.read() == data
+    except OSError:
+        return False
+
+
+def write_if_changed(path, data):
+    """Write bytes to path unless it already holds them: a unique temporary name beside it,
+    then an atomic rename (a reader never sees half a file). Returns path."""
+    if _same_bytes(path, data):
+        return path
+    import tempfile
+    folder = os.path.dirname(path)
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def copy_into(source, folder, name):
+    """folder/name holding the bytes of `source`, copied through a temporary name; kept when it
+    already has the same bytes. A copy, not a hard link: an editor that rewrites the user's
+    file in place would otherwise change the copy too."""
+    import filecmp
+    import shutil
+    import tempfile
+    dest = os.path.join(folder, name)
+    if os.path.isfile(dest) and filecmp.cmp(source, dest, shallow=False):
+        return dest
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
+    os.close(fd)
+    try:
+        shutil.copyfile(source, tmp)
+        os.replace(tmp, dest)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return dest

@@ -16,6 +16,11 @@ def _overlay_changed(self, context):
     scene_setup.set_overlay_visible(self.show_floor_overlay)
 
 
+def _levels_changed(self, context):
+    from . import scene_setup
+    scene_setup.apply_levels(self.id_data)
+
+
 class PrefilteredIBLWorldSettings(bpy.types.PropertyGroup):
     source: EnumProperty(
         name="Source",
@@ -27,6 +32,26 @@ class PrefilteredIBLWorldSettings(bpy.types.PropertyGroup):
                              description="Equirectangular .hdr or .exr panorama (2:1)")
     tolerance: FloatProperty(name="Tolerance", default=0.005, min=1e-4, max=0.1, precision=4,
                              description="Largest prefilter error as a fraction of the peak")
+    check_accuracy: BoolProperty(
+        name="Check Accuracy", default=True,
+        description="Measure each map's error against the exact sum at probe directions (slower); "
+                    "off, the panel shows the error model's estimate")
+    force_sun: BoolProperty(
+        name="Force a Sun", default=False,
+        description="Split off the brightest compact light even when it carries less than the "
+                    "detection threshold's share of the light")
+    min_share: FloatProperty(
+        name="Threshold", default=0.2, min=0.0, max=1.0, subtype="FACTOR",
+        description="Least share of the light at its own normal for a light to count as the "
+                    "dominant one (the analysis's decision)")
+    exposure: FloatProperty(
+        name="Exposure", default=0.0, soft_min=-10.0, soft_max=10.0, min=-30.0, max=30.0,
+        update=_levels_changed, description="Scales the sky and the sun by 2^exposure (stops)")
+    sun_balance: FloatProperty(
+        name="Sun/Sky Balance", default=0.0, min=-0.99, max=0.99, subtype="FACTOR",
+        update=_levels_changed,
+        description="Moves light from the sky to the sun (right) or from the sun to the sky (left); "
+                    "the total is kept")
     include_scene_lobes: BoolProperty(
         name="Lobes From Materials", default=True,
         description="Make the Phong maps for the roughness of the scene's Principled BSDFs")
@@ -50,12 +75,20 @@ class PrefilteredIBLWorldSettings(bpy.types.PropertyGroup):
     sun_world_direction: FloatVectorProperty(size=3, default=(0.0, 0.0, 1.0))
     original_image: StringProperty(default="")
     residual_image: StringProperty(default="")
+    applied_json: StringProperty(default="", description="What Apply made and set, as JSON")
+    preview_image: StringProperty(default="")
     last_message: StringProperty(default="")
     last_error: StringProperty(default="")
 
     def analysis(self):
         try:
             return json.loads(self.analysis_json) if self.analysis_json else None
+        except ValueError:
+            return None
+
+    def applied(self):
+        try:
+            return json.loads(self.applied_json) if self.applied_json else None
         except ValueError:
             return None
 

@@ -19,6 +19,7 @@ SUN_NAME = "IBL Sun"
 GROUND_NAME = "IBL Ground"
 OVERLAY_NAME = "IBL Floor Overlay"
 GROUP_NAME = "Prefiltered IBL"
+GROUP_STRENGTH = "IBL Strength"    # the node group's Scale node that holds the world's strength
 # World nodes Apply adds so camera rays see the original map (names start with this)
 CAMERA_PREFIX = "IBL Camera"
 CAMERA_MIX = CAMERA_PREFIX + " Mix"
@@ -90,11 +91,40 @@ def describe(node_tree):
     return {"nodes": nodes, "links": links}
 
 
-def discover(world):
+def _image_info(img):
+    return {"name": img.name, "filepath": bpy.path.abspath(img.filepath, library=img.library),
+            "packed": img.packed_file is not None, "source": img.source}
+
+
+PACKED_FOLDER = "packed"
+_FORMAT_EXT = {"OPEN_EXR": ".exr", "OPEN_EXR_MULTILAYER": ".exr", "HDR": ".hdr", "PNG": ".png",
+               "JPEG": ".jpg", "TIFF": ".tif", "TARGA": ".tga"}
+
+
+def unpack_image(img, blend_path):
+    """A packed image's bytes as a file in the .blend's maps folder (written only if changed).
+
+    The packed data is what Blender renders, whatever file its path names, so that is what
+    the analysis must read: <blend stem>_ibl/packed/<image name><ext>.
+    """
+    if not blend_path:
+        raise world_source.SourceError("the image '%s' is packed in the .blend: save the .blend first, "
+                                       "so it can be unpacked into the folder beside it" % img.name)
+    data = bytes(img.packed_file.data)
+    ext = os.path.splitext(img.filepath)[1].lower() or _FORMAT_EXT.get(img.file_format, ".exr")
+    stem = os.path.splitext(os.path.basename(blend_path))[0]
+    folder = os.path.join(paths.blend_folder(blend_path), paths.safe_name(stem, "scene") + paths.FOLDER_SUFFIX,
+                          PACKED_FOLDER)
+    name = paths.safe_name(os.path.splitext(img.name)[0], "image") + ext
+    return paths.write_if_changed(os.path.join(folder, name), data)
+
+
+def discover(world, blend_path=None, unpack=False):
     """find_environment for a world, with the original map's absolute path in "path".
 
     After Apply the Environment Texture shows the residual: the original image, remembered in
-    the world's settings, is the source again.
+    the world's settings, is the source again. A packed image is unpacked beside the .blend
+    when `unpack` (the operators); otherwise (the panel) "path" is None for it.
     """
     if world is None:
         raise world_source.SourceError("the scene has no world")
@@ -106,40 +136,38 @@ def discover(world):
     if settings.residual_image and img["name"] == settings.residual_image and settings.original_image:
         original = bpy.data.images.get(settings.original_image)
         if original is not None:
-            img = {"name": original.name,
-                   "filepath": bpy.path.abspath(original.filepath, library=original.library),
-                   "packed": original.packed_file is not None, "source": original.source}
+            img = _image_info(original)
             src["image"] = img
     if img.get("source") not in (None, "FILE"):
         raise world_source.SourceError("the image '%s' is not a file (%s)" % (img["name"], img["source"]))
-    if not img["filepath"] or not os.path.isfile(img["filepath"]):
-        if img.get("packed"):
-            raise world_source.SourceError("the image '%s' is packed in the .blend: unpack it to a file"
-                                           % img["name"])
-        raise world_source.SourceError("the image file '%s' does not exist" % img["filepath"])
+    if img.get("packed"):
+        src["path"] = unpack_image(bpy.data.images[img["name"]], blend_path) if unpack else None
+        return src
+    paths.check_map_file(img["filepath"], "the image '%s'" % img["name"])
     src["path"] = img["filepath"]
     return src
 
 
-def source_for(world):
-    """(path, stages, strength, warnings, env_node_name or None) for the world's settings."""
+def source_for(world, blend_path=None, unpack=False):
+    """The world's source as a dict: path, stages, strength, warnings, env_node (or None),
+    background_node (or None), strength_linked."""
     settings = world.prefiltered_ibl
     if settings.source == "FILE":
-        path = bpy.path.abspath(settings.filepath)
         if not settings.filepath:
             raise world_source.SourceError("choose a map file")
-        if not os.path.isfile(path):
-            raise world_source.SourceError("the file '%s' does not exist" % path)
+        path = bpy.path.abspath(settings.filepath)
+        paths.check_map_file(path, "the map file")
         # The rotation of an existing Environment Texture still applies to what Apply builds.
         try:
             src = world_source.find_environment(describe(world.node_tree)) if compat.uses_nodes(world) else None
         except world_source.SourceError:
             src = None
         if src is None:
-            return path, [], 1.0, [], None
-        return path, src["stages"], src["strength"], src["warnings"], src["env_node"]
-    src = discover(world)
-    return src["path"], src["stages"], src["strength"], src["warnings"], src["env_node"]
+            return {"path": path, "stages": [], "strength": 1.0, "warnings": [], "env_node": None,
+                    "background_node": None, "strength_linked": False}
+        src["path"] = path
+        return src
+    return discover(world, blend_path, unpack)
 
 
 # --- what the scene's materials need --------------------------------------------------------
@@ -215,18 +243,35 @@ def _object(scene, name, data):
     return obj
 
 
-def load_image(path, blend_path):
-    """The image for a file, referenced by a path relative to the .blend, Linear (scene data)."""
+def load_image(path, blend_path, reuse=None):
+    """The image for a file, referenced by a path relative to the .blend, Linear (scene data).
+
+    reuse: the name of an image datablock Apply made before; it is pointed at the new file
+    instead of loading another datablock, so a re-Apply replaces rather than piles up.
+    """
     rel = paths.to_blender_relative(path, blend_path)
-    for img in bpy.data.images:
-        if img.filepath == rel or (img.filepath and bpy.path.abspath(img.filepath) == os.path.abspath(path)):
-            img.filepath = rel
-            img.reload()
-            return img
+    img = bpy.data.images.get(reuse) if reuse else None
+    if img is None:
+        for candidate in bpy.data.images:
+            if candidate.packed_file is None and (candidate.filepath == rel or (
+                    candidate.filepath and bpy.path.abspath(candidate.filepath) == os.path.abspath(path))):
+                img = candidate
+                break
+    if img is not None:
+        img.filepath = rel
+        img.reload()
+        img.colorspace_settings.name = compat.linear_colorspace()
+        return img
     img = bpy.data.images.load(path, check_existing=False)
     img.filepath = rel
     img.colorspace_settings.name = compat.linear_colorspace()
     return img
+
+
+def _remove_image(name):
+    img = bpy.data.images.get(name) if name else None
+    if img is not None and img.users == 0:
+        bpy.data.images.remove(img)
 
 
 # --- Apply -----------------------------------------------------------------------------------
@@ -243,10 +288,23 @@ def apply_world(world, residual_path, blend_path):
     current = env.image
     if current is not None and current.name != settings.residual_image:
         settings.original_image = current.name
-        current.use_fake_user = True  # keep the original in the .blend for Restore
-    img = load_image(residual_path, blend_path)
+        # keep the original in the .blend for Restore (which takes the fake user off again)
+        _note(world, "original_had_fake_user", bool(current.use_fake_user), keep_first=True)
+        current.use_fake_user = True
+    img = load_image(residual_path, blend_path, reuse=settings.residual_image)
     env.image = img
     settings.residual_image = img.name
+
+
+def _note(world, key, value, keep_first=False):
+    """Record what Apply set in settings.applied_json (Restore and re-Apply read it)."""
+    import json
+    settings = world.prefiltered_ibl
+    d = settings.applied() or {}
+    if keep_first and key in d:
+        return
+    d[key] = value
+    settings.applied_json = json.dumps(d)
 
 
 def remove_camera_background(world):
@@ -345,29 +403,194 @@ def ensure_world_environment(world, path, blend_path):
     nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
 
 
-def apply_sun(scene, analysis, stages, strength):
-    """The Sun lamp, or None (and any old one removed) when the map has no dominant light."""
+PIVOT_PREFIX = "IBL Sun Pivot"
+
+
+def _driver(id_block, path, index, world, source_path, expression):
+    """A driver on id_block.path[index] reading world.source_path, with a simple expression."""
+    fc = id_block.driver_add(path, index) if index >= 0 else id_block.driver_add(path)
+    drv = fc.driver
+    drv.type = "SCRIPTED"
+    for v in list(drv.variables):
+        drv.variables.remove(v)
+    var = drv.variables.new()
+    var.name = "var"
+    var.type = "SINGLE_PROP"
+    t = var.targets[0]
+    t.id_type = "WORLD"
+    t.id = world
+    t.data_path = source_path
+    drv.expression = expression
+    return fc
+
+
+def _remove_drivers(id_block, path):
+    ad = getattr(id_block, "animation_data", None)
+    if ad is None:
+        return
+    for fc in list(ad.drivers):
+        if fc.data_path == path:
+            ad.drivers.remove(fc)
+
+
+def _remove_pivots():
+    for obj in list(bpy.data.objects):
+        if obj.name.startswith(PIVOT_PREFIX):
+            bpy.data.objects.remove(obj, do_unlink=True)
+
+
+def _pivot_chain(scene, world, pivots):
+    """Empties for live_link's pivots, outermost first; returns the innermost (or None)."""
+    _remove_pivots()
+    parent = None
+    for i, p in enumerate(pivots):
+        obj = bpy.data.objects.new("%s %d" % (PIVOT_PREFIX, i + 1), None)
+        _collection(scene).objects.link(obj)
+        obj.empty_display_type = "ARROWS"
+        obj.empty_display_size = 0.5
+        obj.hide_render = True
+        obj.hide_select = True
+        obj.rotation_mode = p.mode
+        if p.mode == "AXIS_ANGLE":
+            obj.rotation_axis_angle = p.values
+        else:
+            obj.rotation_euler = p.values
+        obj.parent = parent
+        for c in p.channels:
+            src = c.source if c.source_index < 0 else "%s[%d]" % (c.source, c.source_index)
+            _driver(obj, c.target, c.index, world, src, c.expression)
+        parent = obj
+    return parent
+
+
+def _lamp_edits(light, obj, before):
+    """What the user changed on the lamp since the last Apply (names of the properties)."""
+    if not before or "lamp" not in before:
+        return []
+    was = before["lamp"]
+    edits = []
+    if any(abs(a - b) > 1e-5 for a, b in zip(light.color, was["color"])):
+        edits.append("colour")
+    if abs(light.angle - was["angle"]) > 1e-6:
+        edits.append("angle")
+    if any(abs(a - b) > 1e-5 for a, b in zip(obj.rotation_euler, was["rotation"])):
+        edits.append("rotation")
+    return edits
+
+
+def apply_sun(scene, world, analysis, src):
+    """The Sun lamp bound live to the world (live_link), or None when there is no dominant light.
+
+    Returns (lamp object or None, messages). A colour, angle or rotation the user gave the
+    lamp since the last Apply is kept (and said so); Restore, then Apply, takes the map's.
+    """
+    from . import live_link
+    settings = world.prefiltered_ibl
+    before = settings.applied()
     if not analysis.get("has_sun"):
         obj = bpy.data.objects.get(SUN_NAME)
         if obj is not None:
             bpy.data.objects.remove(obj, do_unlink=True)
-        return None
+        _remove_pivots()
+        return None, []
     light = bpy.data.lights.get(SUN_NAME)
     if light is None or light.type != "SUN":
         light = bpy.data.lights.new(SUN_NAME, "SUN")
-    e = [strength * float(x) for x in analysis["irradiance"]]
+    existing = bpy.data.objects.get(SUN_NAME)
+    edits = _lamp_edits(light, existing, before) if existing is not None else []
+    e = [float(x) for x in analysis["irradiance"]]
     peak = max(e)
-    light.energy = peak  # W/m^2: strength * colour = E_sun (DESIGN.md section 3)
-    light.color = [x / peak for x in e] if peak > 0 else (1.0, 1.0, 1.0)
-    light.angle = 2.0 * float(analysis["half_angle"])
+    if "colour" not in edits:
+        light.color = [x / peak for x in e] if peak > 0 else (1.0, 1.0, 1.0)
+    if "angle" not in edits:
+        light.angle = 2.0 * float(analysis["half_angle"])
     compat.set_light_exposure_neutral(light)
     compat.set_light_shadow(light, True)  # the sun's shadows are the point of the split
     obj = _object(scene, SUN_NAME, light)
-    d = sun_world_direction(stages, analysis["direction"])
-    obj.location = (0.0, 0.0, 10.0)
+    m = tuple(analysis["direction"])
+    pivots, reason = live_link.plan(src["stages"], src.get("env_node"))
+    messages = []
     obj.rotation_mode = "XYZ"
-    obj.rotation_euler = rotation.sun_lamp_euler(d)
-    return obj
+    if pivots is not None:
+        # the lamp keeps the map's direction; the driven pivots turn it with the world
+        obj.parent = _pivot_chain(scene, world, pivots)
+        obj.matrix_parent_inverse.identity()
+        local = m
+    else:
+        _remove_pivots()
+        obj.parent = None
+        local = sun_world_direction(src["stages"], m)
+        messages.append("the lamp does not follow the world's rotation live: %s; Apply again after "
+                        "changing it" % reason)
+    obj.location = tuple(10.0 * x for x in local)
+    if "rotation" not in edits:
+        obj.rotation_euler = rotation.sun_lamp_euler(local)
+    if edits:
+        messages.append("kept your edit of the lamp's %s (Restore, then Apply, to take the map's)"
+                        % " and ".join(edits))
+    _note(world, "lamp", {"color": list(light.color), "angle": light.angle,
+                          "rotation": list(obj.rotation_euler), "peak": peak,
+                          "live_rotation": pivots is not None, "pivots": len(pivots or ())})
+    return obj, messages
+
+
+def strength_socket_path(src):
+    from . import live_link
+    return live_link.socket_path(src["background_node"], "Strength")
+
+
+def apply_levels(world):
+    """Exposure and sun/sky balance (balance.py) on what Apply made, and the live strength link.
+
+    The world's Background strength becomes user strength x sky scale; the lamp's energy, the
+    camera background's and the node group's strength are driven from it ("var*k"), so a
+    change of the Background strength moves them all.
+    """
+    from . import balance
+    from . import live_link
+    settings = world.prefiltered_ibl
+    applied = settings.applied()
+    if not applied or "user_strength" not in applied or not compat.uses_nodes(world):
+        return
+    try:
+        src = world_source.find_environment(describe(world.node_tree))
+    except world_source.SourceError:
+        return
+    a = settings.analysis() or {}
+    share = float(a.get("share", 0.0)) if a.get("has_sun") else 0.0
+    s_sun, s_sky = balance.scales(share, settings.sun_balance, settings.exposure)
+    k = 2.0 ** float(settings.exposure)
+    bg = world.node_tree.nodes[src["background_node"]]
+    user = float(applied["user_strength"])
+    linked = src.get("strength_linked", False)
+    if not linked:
+        bg.inputs["Strength"].default_value = user * s_sky
+    _note(world, "sky_scale", s_sky)
+    strength_now = float(bg.inputs["Strength"].default_value)
+    path = strength_socket_path(src)
+    cam_bg = world.node_tree.nodes.get(CAMERA_PREFIX + " Background")
+    cam_path = 'nodes["%s"].inputs["Strength"].default_value' % (CAMERA_PREFIX + " Background")
+    _remove_drivers(world.node_tree, cam_path)
+    if cam_bg is not None:
+        cam_bg.inputs["Strength"].default_value = user * k
+        if not linked:
+            _driver(world.node_tree, cam_path, -1, world, path, live_link.strength_expression(k / s_sky))
+    lamp = bpy.data.objects.get(SUN_NAME)
+    if lamp is not None and lamp.type == "LIGHT" and "lamp" in applied:
+        peak = float(applied["lamp"]["peak"])
+        _remove_drivers(lamp.data, "energy")
+        lamp.data.energy = user * s_sun * peak  # W/m^2: strength * colour = E_sun (DESIGN.md section 3)
+        if not linked:
+            _driver(lamp.data, "energy", -1, world, path, live_link.strength_expression(peak * s_sun / s_sky))
+    group = bpy.data.node_groups.get(GROUP_NAME)
+    node = group.nodes.get(GROUP_STRENGTH) if group is not None else None
+    if node is not None:
+        gpath = 'nodes["%s"].inputs["Scale"].default_value' % GROUP_STRENGTH
+        _remove_drivers(group, gpath)
+        node.inputs["Scale"].default_value = user * k
+        if not linked:
+            _driver(group, gpath, -1, world, path, live_link.strength_expression(k / s_sky))
+    return {"sun": s_sun, "sky": s_sky, "strength": strength_now}
 
 
 def _plane_mesh(name, size, lines=0):
@@ -399,6 +622,15 @@ def apply_ground(scene, height):
         _collection(scene)
     obj.location = (0.0, 0.0, float(height))
     obj.is_shadow_catcher = True
+    # Seen by camera rays (where the catcher composites) and itself receiving shadow and
+    # occlusion; invisible to every other ray, so objects reflect and are lit by the map's
+    # own ground instead of a grey plane (Cycles' shadow-catcher workflow).
+    obj.visible_camera = True
+    obj.visible_shadow = True
+    obj.visible_diffuse = False
+    obj.visible_glossy = False
+    obj.visible_transmission = False
+    obj.visible_volume_scatter = False
     obj.display_type = "WIRE"
     mat = bpy.data.materials.get(GROUND_NAME)
     if mat is None:
@@ -523,6 +755,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
         group = bpy.data.node_groups.new(name, "ShaderNodeTree")
     # a fake user: a group no material uses yet is still saved with the .blend
     group.use_fake_user = True
+    old_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
     group.nodes.clear()
     _group_interface(group)
     nodes, links = group.nodes, group.links
@@ -633,6 +866,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
     else:
         colour = diff.outputs["Vector"]
     k = _vmath(nodes, "SCALE", (700, 200))
+    k.name = k.label = GROUP_STRENGTH
     k.inputs["Scale"].default_value = float(strength)
     links.new(colour, k.inputs[0])
     emit = nodes.new("ShaderNodeEmission")
@@ -641,7 +875,30 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
     links.new(k.outputs["Vector"], emit.inputs["Color"])
     links.new(emit.outputs["Emission"], gout.inputs["Shader"])
     group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
+    for name in old_images:  # maps of an earlier Apply no node uses now
+        _remove_image(name)
     return group
+
+
+def set_preview(world, rgba):
+    """The analysis's preview (preview.py: the map, its sun outlined) as a packed image."""
+    settings = world.prefiltered_ibl
+    h, w = rgba.shape[:2]
+    name = settings.preview_image or ("IBL Preview " + world.name)
+    img = bpy.data.images.get(name)
+    if img is not None and tuple(img.size) != (w, h):
+        bpy.data.images.remove(img)
+        img = None
+    if img is None:
+        img = bpy.data.images.new(name, w, h, alpha=False)
+    # Blender stores rows bottom first
+    img.pixels.foreach_set(rgba[::-1].reshape(-1).astype("float32"))
+    img.pack()
+    img.use_fake_user = True
+    if not bpy.app.background:
+        img.preview_ensure()
+    settings.preview_image = img.name
+    return img
 
 
 def make_preview_material(name, group, albedo=(0.8, 0.8, 0.8), specular=(1, 1, 1), roughness=0.5, mix=0.0):
@@ -662,21 +919,55 @@ def make_preview_material(name, group, albedo=(0.8, 0.8, 0.8), specular=(1, 1, 1
 
 
 def restore(scene, world):
-    """Undo Apply: the original map back in the world; lamp, ground and overlay removed."""
+    """Undo Apply: the original map and strength back in the world; everything Apply made
+    (lamp, pivots, ground, overlay, their collection, camera nodes, drivers, the residual and
+    source-copy images, the node group when no material uses it) removed."""
     settings = world.prefiltered_ibl
-    if compat.uses_nodes(world) and settings.original_image:
-        original = bpy.data.images.get(settings.original_image)
+    applied = settings.applied() or {}
+    if compat.uses_nodes(world):
+        nt = world.node_tree
         try:
-            src = world_source.find_environment(describe(world.node_tree))
-            env = world.node_tree.nodes[src["env_node"]]
+            src = world_source.find_environment(describe(nt))
+        except world_source.SourceError:
+            src = None
+        if src is not None:
+            env = nt.nodes[src["env_node"]]
+            original = bpy.data.images.get(settings.original_image) if settings.original_image else None
             if original is not None and env.image is not None and env.image.name == settings.residual_image:
                 env.image = original
-        except world_source.SourceError:
-            pass
-    if world.node_tree is not None:
+            bg = nt.nodes[src["background_node"]]
+            if "sky_scale" in applied and not src.get("strength_linked") and applied["sky_scale"] > 0:
+                bg.inputs["Strength"].default_value = bg.inputs["Strength"].default_value / applied["sky_scale"]
+        _remove_drivers(nt, 'nodes["%s"].inputs["Strength"].default_value' % (CAMERA_PREFIX + " Background"))
         remove_camera_background(world)
-    settings.residual_image = ""
+    original = bpy.data.images.get(settings.original_image) if settings.original_image else None
+    if original is not None and applied.get("original_had_fake_user") is False:
+        original.use_fake_user = False
     for name in (SUN_NAME, GROUND_NAME, OVERLAY_NAME):
         obj = bpy.data.objects.get(name)
         if obj is not None:
             bpy.data.objects.remove(obj, do_unlink=True)
+    _remove_pivots()
+    for coll, name in ((bpy.data.lights, SUN_NAME), (bpy.data.meshes, GROUND_NAME),
+                       (bpy.data.meshes, OVERLAY_NAME), (bpy.data.materials, GROUND_NAME)):
+        block = coll.get(name)
+        if block is not None and block.users == 0:
+            coll.remove(block)
+    coll = bpy.data.collections.get(COLLECTION)
+    if coll is not None and not coll.objects and not coll.children:
+        bpy.data.collections.remove(coll)
+    group = bpy.data.node_groups.get(GROUP_NAME)
+    group_images = []
+    kept_group = False
+    if group is not None:
+        if group.users - (1 if group.use_fake_user else 0) == 0:
+            group_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
+            bpy.data.node_groups.remove(group)
+        else:
+            kept_group = True
+    for name in [settings.residual_image, applied.get("camera_image", "")] + group_images:
+        if name != settings.original_image:
+            _remove_image(name)
+    settings.residual_image = ""
+    settings.applied_json = ""
+    return kept_group

@@ -109,7 +109,8 @@ def find_environment(graph):
         st["kind"] = "tex_mapping"
         stages.append(st)
     return {"env_node": env, "background_node": bg, "image": image, "stages": stages,
-            "strength": float(strength), "warnings": warnings}
+            "strength": float(strength), "strength_linked": bool(_links_into(graph, bg, "Strength")),
+            "warnings": warnings}
 
 
 def vector_stages(graph, env, warnings):
@@ -134,25 +135,25 @@ def vector_stages(graph, env, warnings):
                 warnings.append("Texture Coordinate output '%s' is not a direction; treated as one" % fs)
             break
         if t == "MAPPING":
-            for name in ("Location", "Rotation", "Scale"):
-                if _links_into(graph, fn, name):
-                    warnings.append("'%s' of the Mapping node '%s' is linked; using its value" % (name, fn))
+            linked = [name for name in ("Location", "Rotation", "Scale") if _links_into(graph, fn, name)]
+            for name in linked:
+                warnings.append("'%s' of the Mapping node '%s' is linked; using its value" % (name, fn))
             stages.append({"kind": "mapping", "type": d.get("vector_type", "POINT"),
                            "location": tuple(ins.get("Location", (0.0, 0.0, 0.0))),
                            "rotation": tuple(ins.get("Rotation", (0.0, 0.0, 0.0))),
                            "scale": tuple(ins.get("Scale", (1.0, 1.0, 1.0))),
-                           "node": fn})
+                           "node": fn, "linked": linked})
         elif t == "VECT_ROTATE":
-            for name in ("Center", "Axis", "Angle", "Rotation"):
-                if _links_into(graph, fn, name):
-                    warnings.append("'%s' of the Vector Rotate node '%s' is linked; using its value" % (name, fn))
+            linked = [name for name in ("Center", "Axis", "Angle", "Rotation") if _links_into(graph, fn, name)]
+            for name in linked:
+                warnings.append("'%s' of the Vector Rotate node '%s' is linked; using its value" % (name, fn))
             stages.append({"kind": "vector_rotate", "type": d.get("rotation_type", "AXIS_ANGLE"),
                            "invert": bool(d.get("invert", False)),
                            "center": tuple(ins.get("Center", (0.0, 0.0, 0.0))),
                            "axis": tuple(ins.get("Axis", (0.0, 0.0, 1.0))),
                            "angle": float(ins.get("Angle", 0.0)),
                            "rotation": tuple(ins.get("Rotation", (0.0, 0.0, 0.0))),
-                           "node": fn})
+                           "node": fn, "linked": linked})
         elif t == "REROUTE":
             pass
         else:

@@ -20,7 +20,8 @@ else:
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "addon"))
 
 import prefiltered_ibl  # noqa: E402  (must import without bpy)
-from prefiltered_ibl import jobs, lobes, manifest, paths, pipeline, rotation, world_source  # noqa: E402
+from prefiltered_ibl import (balance, jobs, live_link, lobes, manifest, paths, pipeline, preview,  # noqa: E402
+                            rotation, world_source)
 
 
 class LobesTest(unittest.TestCase):
@@ -233,7 +234,17 @@ class FakeAnalysis:
 
 
 class FakeMap:
-    width, height, warnings = 64, 32, []
+    width, height, warnings, pixel_type = 64, 32, [], "float"
+
+    def __init__(self, width=64, height=32, pixel_type="float", pixels=None):
+        self.width, self.height, self.pixel_type = width, height, pixel_type
+        self._pixels = pixels
+
+    def pixels(self):
+        import array
+        if self._pixels is not None:
+            return array.array("f", self._pixels)
+        return array.array("f", [0.5] * (3 * self.width * self.height))
 
     def __enter__(self):
         return self
@@ -264,14 +275,15 @@ class FakeLib:
         self.calls.append(("load", path))
         return FakeMap()
 
-    def analyze(self, envmap, progress=None):
+    def analyze(self, envmap, progress=None, **settings):
         self.calls.append(("analyze",))
+        self.settings = settings
         if progress and not progress(0.5):
             raise Cancelled()
         return FakeAnalysis(self.sun)
 
     def prefilter_to_files(self, envmap, lobe_list, out_dir, tolerance=0.005, overwrite=False,
-                           progress=None, source_path=None, reuse=False):
+                           progress=None, source_path=None, reuse=False, verify=True):
         """Stands in for the core's prefilter_into_folder: a lobe already written is reused
         (the rules themselves are tested in tests/core/prefilter/prefilter_folder_test.cpp)."""
         self.calls.append(("prefilter", list(lobe_list), reuse, overwrite))
@@ -285,7 +297,8 @@ class FakeLib:
             if not reused:
                 with open(path, "w") as f:
                     f.write(name)
-            infos.append({"name": name, "path": path, "reused": reused})
+            infos.append({"name": name, "path": path, "reused": reused, "expected_error": 0.003,
+                          "measured_max": 0.001 if verify else None})
             e = {"file": name + ".exr", "lobe": name, "kind": "diffuse" if l == "diffuse" else "phong"}
             if l != "diffuse":
                 e["exponent"] = float(l)
@@ -322,6 +335,49 @@ class PipelineTest(unittest.TestCase):
         c = pipeline.analyze(lib, self.src, self.folder)
         self.assertFalse(c["cached"])
 
+    def test_analysis_cache_keyed_by_settings(self):
+        lib = FakeLib()
+        pipeline.analyze(lib, self.src, self.folder, settings=pipeline.analysis_settings(False, 0.2))
+        b = pipeline.analyze(lib, self.src, self.folder, settings=pipeline.analysis_settings(True))
+        self.assertFalse(b["cached"])  # forcing a sun is a new analysis, not the cached one
+        self.assertEqual(lib.settings, {"min_share": pipeline.FORCED_MIN_SHARE})
+        c = pipeline.analyze(lib, self.src, self.folder, settings=pipeline.analysis_settings(True))
+        self.assertTrue(c["cached"])
+
+    def test_prefilter_reports_each_maps_error(self):
+        r = pipeline.prefilter(FakeLib(), self.src, self.folder, ["diffuse", 16.0], verify=False)
+        self.assertEqual(r["errors"]["diffuse"], {"value": 0.003, "measured": False})
+        r = pipeline.prefilter(FakeLib(), self.src, self.folder, [4.0], verify=True)
+        self.assertEqual(r["errors"]["phong_4"], {"value": 0.001, "measured": True})
+
+    def test_tiny_map_refused_with_its_size(self):
+        with self.assertRaises(pipeline.InputError) as cm:
+            pipeline.check_map(FakeMap(16, 8), "/x/tiny.exr")
+        self.assertIn("'tiny.exr' is 16 x 8 pixels", str(cm.exception))
+        self.assertEqual(pipeline.check_map(FakeMap(64, 32), "/x/ok.exr"), [])
+
+    def test_8bit_clipped_sun_named(self):
+        px = [0.3] * (3 * 64 * 32)
+        px[300:303] = [1.0, 1.0, 1.0]  # the clipped sun
+        w = pipeline.check_map(FakeMap(64, 32, "uint8", px), "/x/sky.png")
+        self.assertEqual(len(w), 1)
+        self.assertIn("'sky.png' is a 8-bit image", w[0])
+        self.assertIn("clipped at 1.0", w[0])
+        w = pipeline.check_map(FakeMap(64, 32, "uint8", [0.3] * (3 * 64 * 32)), "/x/dim.png")
+        self.assertIn("low dynamic range", w[0])
+
+    def test_copy_source(self):
+        os.makedirs(self.folder)
+        c = pipeline.copy_source(self.src, self.folder)
+        self.assertEqual(c, os.path.join(self.folder, "source.exr"))
+        with open(c) as f:
+            self.assertEqual(f.read(), "pixels")
+        before = os.stat(c).st_mtime_ns
+        time.sleep(0.01)
+        pipeline.copy_source(self.src, self.folder)  # same bytes: kept, not rewritten
+        self.assertEqual(os.stat(c).st_mtime_ns, before)
+        self.assertNotEqual(os.stat(c).st_ino, os.stat(self.src).st_ino)  # a copy, not a link
+
     def test_analyze_without_folder(self):
         a = pipeline.analyze(FakeLib(sun=False), self.src)
         self.assertFalse(a["has_sun"])
@@ -347,6 +403,123 @@ class PipelineTest(unittest.TestCase):
         with self.assertRaises(Cancelled):
             job.run_sync()
         self.assertEqual(os.listdir(self.folder), [])
+
+
+class MapFileTest(unittest.TestCase):
+    def test_what_is_wrong_is_named(self):
+        with tempfile.TemporaryDirectory() as d:
+            cases = {d: "is a folder, not an image file", os.path.join(d, "none.exr"): "does not exist"}
+            empty = os.path.join(d, "empty.exr")
+            open(empty, "w").close()
+            cases[empty] = "is empty (0 bytes)"
+            fifo = os.path.join(d, "pipe.exr")
+            os.mkfifo(fifo)
+            cases[fifo] = "is not a regular file"
+            for path, words in cases.items():
+                with self.assertRaises(paths.MapFileError) as cm:
+                    paths.check_map_file(path, "the map file")
+                self.assertIn("'%s' %s" % (path, words), str(cm.exception))
+
+    def test_write_if_changed(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "sub", "a.bin")
+            paths.write_if_changed(p, b"abc")
+            self.assertEqual(open(p, "rb").read(), b"abc")
+            paths.write_if_changed(p, b"abcd")
+            self.assertEqual(open(p, "rb").read(), b"abcd")
+            self.assertEqual(os.listdir(os.path.dirname(p)), ["a.bin"])  # no temporary left
+
+
+def random_stage(rng, env):
+    kind = rng.choice(["mapping", "tex_mapping", "vector_rotate"])
+    rot = tuple(rng.uniform(-math.pi, math.pi) for _ in range(3))
+    s = rng.uniform(0.2, 3.0)
+    if kind == "mapping":
+        return {"kind": "mapping", "type": rng.choice(["POINT", "TEXTURE", "VECTOR", "NORMAL"]),
+                "location": (0.0, 0.0, 0.0), "rotation": rot, "scale": (s, s, s), "node": "Mapping"}
+    if kind == "tex_mapping":
+        return {"kind": "tex_mapping", "type": rng.choice(["POINT", "TEXTURE", "VECTOR", "NORMAL"]),
+                "location": (0.0, 0.0, 0.0), "rotation": rot, "scale": (s, s, s),
+                "mapping": ("X", "Y", "Z")}
+    return {"kind": "vector_rotate", "node": "Rot",
+            "type": rng.choice(["AXIS_ANGLE", "X_AXIS", "Y_AXIS", "Z_AXIS", "EULER_XYZ"]),
+            "invert": rng.random() < 0.5, "center": (0.0, 0.0, 0.0), "axis": rand_unit(rng),
+            "angle": rng.uniform(-4, 4), "rotation": rot}
+
+
+class LiveLinkTest(unittest.TestCase):
+    def test_pivots_reproduce_map_to_world(self):
+        """The driven Empties' chain (pivot_matrix per Blender rotation mode) carries the map's
+        sun to where rotation.map_to_world, checked by rendering in the Blender tests, puts it."""
+        rng = random.Random(7)
+        for _ in range(400):
+            stages = [random_stage(rng, "Env") for _ in range(rng.randint(1, 4))]
+            m = rand_unit(rng)
+            pivots, reason = live_link.plan(stages, "Env")
+            self.assertIsNone(reason, stages)
+            d = live_link.world_direction(pivots, m)
+            ref = rotation.map_to_world(stages, m)
+            self.assertLess(rotation.angle_between(d, ref), 1e-9, (stages, d, ref))
+            # every driven channel copies its source value with its sign
+            for p in pivots:
+                for c in p.channels:
+                    self.assertIn(c.expression, ("var", "-var"))
+
+    def test_refuses_what_is_not_a_rotation(self):
+        base = {"kind": "mapping", "type": "POINT", "rotation": (0.1, 0.2, 0.3), "node": "Mapping"}
+        for change, words in (({"location": (1.0, 0, 0)}, "has a Location"),
+                              ({"scale": (1.0, 2.0, 1.0)}, "scales unevenly"),
+                              ({"linked": ["Rotation"]}, "is linked")):
+            st = dict(base, **change)
+            pivots, reason = live_link.plan([st], "Env")
+            self.assertIsNone(pivots)
+            self.assertIn(words, reason)
+        # a Location does not move a VECTOR mapping's directions
+        pivots, reason = live_link.plan([dict(base, type="VECTOR", location=(1.0, 0, 0))], "Env")
+        self.assertIsNone(reason)
+
+    def test_data_paths(self):
+        self.assertEqual(live_link.socket_path('My "Map"', "Rotation"),
+                         'node_tree.nodes["My \\"Map\\""].inputs["Rotation"].default_value')
+        self.assertEqual(live_link.strength_expression(2.5), "var*2.5")
+
+
+class BalanceTest(unittest.TestCase):
+    def test_total_kept(self):
+        for p in (0.05, 0.3, 0.72, 0.95):
+            for b in (-0.99, -0.5, 0.0, 0.3, 0.99):
+                s_sun, s_sky = balance.scales(p, b)
+                self.assertAlmostEqual(p * s_sun + (1 - p) * s_sky, 1.0, places=12)
+                self.assertAlmostEqual(p * s_sun, balance.target_share(p, b), places=12)
+                self.assertGreater(s_sky, 0.0)
+        self.assertEqual(balance.scales(0.4, 0.0), (1.0, 1.0))
+        s_sun, s_sky = balance.scales(0.4, 0.5, exposure=1.0)
+        self.assertAlmostEqual(0.4 * s_sun + 0.6 * s_sky, 2.0, places=12)
+        self.assertEqual(balance.scales(0.0, 0.8, exposure=-1.0), (0.5, 0.5))  # no sun: all sky
+
+
+class PreviewTest(unittest.TestCase):
+    def test_ring_around_the_sun(self):
+        import numpy as np
+        w, h = 512, 256
+        sun = rotation.normalize((0.3, -0.5, 0.6))
+        rgb = np.full((h, w, 3), 0.2, np.float32)
+        c, r = preview.direction_to_pixel(sun, w, h)
+        rgb[int(r), int(c)] = 5000.0
+        out = preview.preview_rgba(rgb.reshape(-1), w, h, 128, (sun, 0.004))
+        oh, ow = out.shape[:2]
+        self.assertEqual((oh, ow), (64, 128))
+        ring = np.all(out[..., :3] == np.array(preview.RING, np.float32), axis=-1)
+        self.assertGreater(ring.sum(), 8)
+        radius = preview.ring_radius(0.004, ow)
+        texel = 2 * math.pi / ow
+        for row, col in zip(*np.nonzero(ring)):
+            d = preview.pixel_direction(col, row, ow, oh)
+            self.assertLess(abs(rotation.angle_between(d, sun) - radius), 1.5 * texel)
+        # the sun's bright texel is inside the ring
+        bright = np.unravel_index(np.argmax(np.where(ring, 0, out[..., 0])), (oh, ow))
+        d = preview.pixel_direction(bright[1], bright[0], ow, oh)
+        self.assertLess(rotation.angle_between(d, sun), radius)
 
 
 class JobsTest(unittest.TestCase):
