@@ -107,3 +107,16 @@ def parse_lobe(text):
     if not math.isfinite(n) or n < 0:
         raise ValueError("not a Phong exponent: %r" % text)
     return n
+
+
+def artist_name(name):
+    """What the panel calls a lobe: "Diffuse", "Mirror", or "Glossy" with the roughness whose
+    exponent it is (roughness_to_exponent), e.g. phong_64 -> "Glossy 0.30"."""
+    if name == DIFFUSE:
+        return "Diffuse"
+    if name == MIRROR:
+        return "Mirror"
+    try:
+        return "Glossy %.2f" % exponent_to_roughness(float(parse_lobe(name)))
+    except (ValueError, TypeError):
+        return name

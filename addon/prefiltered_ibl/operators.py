@@ -337,7 +337,8 @@ class PREFILTEREDIBL_OT_prefilter(_JobOperator, bpy.types.Operator):
         def finish(context, result):
             _prefilter_store(settings, result, path, lobes)
             return "Prefilter: %d maps made, %d reused (%s)" % (
-                len(result["made"]), len(result["reused"]), ", ".join(sorted(result["maps"])))
+                len(result["made"]), len(result["reused"]),
+                ", ".join(lobes_mod.artist_name(n) for n in sorted(result["maps"])))
         return work, finish
 
 

@@ -177,15 +177,9 @@ class PREFILTEREDIBL_PT_sun(_Base, bpy.types.Panel):
 
 
 def lobe_label(name):
-    """An artist's name for a lobe: Diffuse, Glossy with its roughness, Mirror."""
-    if name == "diffuse":
-        return "Diffuse"
-    if name == "mirror":
-        return "Mirror"
     try:
-        n = float(lobes_mod.parse_lobe(name))
-        return "Glossy %.2f" % lobes_mod.exponent_to_roughness(n)
-    except (ValueError, TypeError, native.NativeLibraryError):
+        return lobes_mod.artist_name(name)
+    except native.NativeLibraryError:
         return name
 
 

@@ -319,6 +319,7 @@ def remove_camera_background(world):
         if upstream is not None:
             for t in targets:
                 nt.links.new(upstream, t)
+    _remove_drivers(nt, 'nodes["%s"].texture_mapping.rotation' % (CAMERA_PREFIX + " Texture"))
     for n in list(nt.nodes):
         if n.name.startswith(CAMERA_PREFIX):
             nt.nodes.remove(n)
@@ -365,6 +366,11 @@ def apply_camera_background(world, original):
     x, y = out.location
     for i, n in enumerate((cam_env, cam_bg, path, mix)):
         n.location = (x - 600 + 150 * i, y - 300)
+    # the texture's own rotation, live (a Mapping node before it is shared through the link)
+    from . import live_link
+    for i in range(3):
+        _driver(nt, 'nodes["%s"].texture_mapping.rotation' % cam_env.name, i, world,
+                "%s[%d]" % (live_link.tex_mapping_path(env.name), i), "var")
     nt.links.new(cam_env.outputs["Color"], cam_bg.inputs["Color"])
     nt.links.new(path.outputs["Is Camera Ray"], mix.inputs[0])
     nt.links.new(upstream, mix.inputs[1])

@@ -103,6 +103,9 @@ class FakeLayout:
     def separator(self, **k):
         pass
 
+    def template_icon(self, icon_value=0, scale=1.0):
+        self.log.append(("icon_image", icon_value))
+
 
 class FakeContext:
     def __init__(self):
@@ -111,9 +114,11 @@ class FakeContext:
 
 
 def draw_panel():
+    """Every panel of the addon (the main one and its sub-panels), in order, into one log."""
     panels = addon("panels")
     log = []
-    panels.PREFILTEREDIBL_PT_world.draw(type("Self", (), {"layout": FakeLayout(log)})(), FakeContext())
+    for cls in panels.CLASSES:
+        cls.draw(type("Self", (), {"layout": FakeLayout(log)})(), FakeContext())
     return log
 
 
@@ -530,8 +535,8 @@ def case_click_through(map_path, sun_expected):
     log = draw_panel()
     bad = sorted({x[1] for x in log if x[0] == "bad_icon"})
     check("every icon of the panel after Analyze exists in this Blender", not bad, detail=str(bad))
-    want = "Dominant light: yes" if sun_expected else "Dominant light: none"
-    check("panel shows the analysis", any(t.startswith(want) for t in labels(log)),
+    want = "of the light" if sun_expected else "none found"
+    check("panel shows the analysis", any(t.endswith(want) for t in labels(log)),
           detail="; ".join(labels(log))[:400])
 
     res, err = call("prefiltered_ibl.prefilter")

@@ -1,9 +1,13 @@
 """Runs in a Blender WITHOUT the addon on a copy of a .blend and its maps folder (a render farm).
 
-    blender -b --factory-startup COPY/scene.blend --python-exit-code 1 --python blender_farm_check.py -- OUT.json
+    blender -b --factory-startup COPY/scene.blend --python-exit-code 1 --python blender_farm_check.py \
+        -- OUT.json [FARM_JOB.json]
 
 Every image the scene uses must resolve from the copy's folder (relative paths) and load, and
-a frame using the node group must render. Writes OUT.json: {"checks": [...]}.
+a frame using the node group must render. With FARM_JOB.json ({"reference": EXR, "peak"}),
+the scene's own camera frame (the camera background, the lamp's drivers, a metal sphere) is
+rendered first and must equal the reference the original .blend rendered, and no image the
+scene uses may resolve outside the copy's folder. Writes OUT.json: {"checks": [...]}.
 """
 import json
 import os
@@ -22,6 +26,31 @@ def check(name, ok, detail=""):
 check("addon not installed", not any(k.split(".")[-1] == "prefiltered_ibl"
                                      for k in bpy.context.preferences.addons.keys()))
 folder = os.path.dirname(bpy.data.filepath)
+farm_job = sys.argv[sys.argv.index("--") + 2] if len(sys.argv) > sys.argv.index("--") + 2 else None
+if farm_job:
+    import numpy as np
+    import OpenImageIO as oiio
+    job = json.load(open(farm_job))
+    used = [i for i in bpy.data.images if i.users > 0 and i.source == "FILE" and i.packed_file is None
+            and not i.use_fake_user]
+    outside = [(i.name, bpy.path.abspath(i.filepath)) for i in used
+               if not os.path.abspath(bpy.path.abspath(i.filepath)).startswith(folder + os.sep)]
+    check("every image the render uses lies in the copy's folder", used and not outside,
+          "%d images; outside: %s" % (len(used), outside))
+    scene = bpy.context.scene
+    scene.render.filepath = os.path.join(folder, "farm_same_frame.exr")
+    bpy.ops.render.render(write_still=True)
+
+    def read(path):
+        inp = oiio.ImageInput.open(path)
+        spec = inp.spec()
+        px = inp.read_image(format=oiio.FLOAT).reshape(spec.height, spec.width, spec.nchannels)
+        inp.close()
+        return px[..., :3]
+    a, b = read(job["reference"]), read(scene.render.filepath)
+    diff = float(np.abs(a - b).max()) / max(job["peak"], 1e-9)
+    check("the copy at another folder depth renders the same frame as the original",
+          a.shape == b.shape and diff < 1e-5, "max difference %.3g of the peak %.3g" % (diff, job["peak"]))
 # the maps the addon wrote (the source HDRI is the user's own file, wherever it lives)
 ibl_images = [i for i in bpy.data.images if i.filepath.startswith("//scene_ibl/")]
 missing = [i.filepath for i in ibl_images if not os.path.isfile(bpy.path.abspath(i.filepath))]

@@ -51,13 +51,16 @@ def blender_version(args, env):
     raise RuntimeError("%s cannot import bpy (exit %d): %s" % (cmd[0], res.returncode, res.stderr[-500:]))
 
 
-def farm_checks(args, out, env):
-    """Copy the saved .blend and its maps folder elsewhere and render it without the addon."""
-    farm = os.path.join(out, "farm")
-    shutil.copy2(os.path.join(out, "scene.blend"), os.path.join(farm + "_tmp.blend"))
+def farm_checks(args, out, env, project=None, farm_job=None):
+    """Copy the saved .blend and its maps folder elsewhere and render it without the addon.
+
+    project: the folder holding scene.blend (default out); the copy goes two folders deeper
+    than it, under out/farm/, so a path that leaves the maps folder cannot resolve."""
+    project = project or out
+    farm = os.path.join(out, "farm", "deeper", "level") if farm_job else os.path.join(out, "farm")
     os.makedirs(farm)
-    shutil.move(farm + "_tmp.blend", os.path.join(farm, "scene.blend"))
-    shutil.copytree(os.path.join(out, "scene_ibl"), os.path.join(farm, "scene_ibl"))
+    shutil.copy2(os.path.join(project, "scene.blend"), os.path.join(farm, "scene.blend"))
+    shutil.copytree(os.path.join(project, "scene_ibl"), os.path.join(farm, "scene_ibl"))
     result = os.path.join(farm, "checks.json")
     env = dict(env)
     # the addon is not installed: fresh user folders of the farm's own
@@ -65,7 +68,8 @@ def farm_checks(args, out, env):
                      ("BLENDER_USER_EXTENSIONS", "no_extensions")):
         env[var] = os.path.join(farm, sub)
     here = os.path.dirname(os.path.abspath(__file__))
-    res = subprocess.run(blender_command(args, os.path.join(here, "blender_farm_check.py"), [result],
+    res = subprocess.run(blender_command(args, os.path.join(here, "blender_farm_check.py"),
+                                         [result] + ([farm_job] if farm_job else []),
                                          blend=os.path.join(farm, "scene.blend")),
                          capture_output=True, text=True, env=env, timeout=120)
     with open(os.path.join(farm, "blender.log"), "w") as f:
@@ -80,7 +84,7 @@ def farm_checks(args, out, env):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
-    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat", "eevee"])
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat", "eevee", "artist"])
     ap.add_argument("--map", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--samples", type=int, default=256)
@@ -143,7 +147,8 @@ def main():
                os.path.join(here, "blender_ui_checks.py"), "--", job_path]
     else:
         script = {"compat": "blender_compat_checks.py",
-                  "eevee": "blender_eevee_checks.py"}.get(args.case, "blender_addon_checks.py")
+                  "eevee": "blender_eevee_checks.py",
+                  "artist": "blender_artist_checks.py"}.get(args.case, "blender_addon_checks.py")
         cmd = blender_command(args, os.path.join(here, script), [job_path])
     start = time.monotonic()
     try:
@@ -164,6 +169,9 @@ def main():
         results = json.load(f)
     if args.case in ("sun", "nosun") and res.returncode == 0:
         results["checks"].extend(farm_checks(args, out, env))
+    if args.case == "artist" and res.returncode == 0 and os.path.isfile(os.path.join(out, "farm_job.json")):
+        results["checks"].extend(farm_checks(args, out, env, os.path.join(out, "project"),
+                                             os.path.join(out, "farm_job.json")))
     failed = 0
     for c in results["checks"]:
         failed += not c["ok"]
