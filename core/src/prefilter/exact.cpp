@@ -95,6 +95,125 @@ Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir, doub
              static_cast<float>(acc[2] * norm));
 }
 
+LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
+    : src_(src), neglect_(neglect), fraction_(support_fraction(src, neglect)) {
+  const int w = src.width(), h = src.height();
+  lum_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) lum_[static_cast<std::size_t>(y) * w + x] = static_cast<float>(luminance(src.at(x, y)));
+  const bool blender = src.convention() == Convention::kBlender;
+  for (int x = 0; x < w; ++x) {
+    const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
+    col_cos_.push_back(std::cos(phi));
+    col_sin_.push_back(std::sin(phi));
+  }
+  for (int y = 0; y < h; ++y) {
+    const double theta = kPi * (y + 0.5) / h;
+    row_cos_.push_back(std::cos(theta));
+    row_sin_.push_back(std::sin(theta));
+    row_omega_.push_back(src.texel_solid_angle(y));
+  }
+}
+
+namespace {
+
+// k(t) ~ t^n (t > 0, else 0) over a buffer, in place: repeated squaring, one pass a bit, when
+// n is a whole number up to 2^20 (every pass a plain loop the compiler vectorises), else pow.
+void power_in_place(double* t, int count, double n) {
+  const bool whole = n == std::floor(n) && n >= 0 && n <= 1048576.0;
+  if (!whole) {
+    for (int i = 0; i < count; ++i) t[i] = t[i] > 0.0 ? std::pow(t[i], n) : 0.0;
+    return;
+  }
+  unsigned bits = static_cast<unsigned>(n);
+  if (bits == 1) return;
+  thread_local std::vector<double> base_buf;
+  base_buf.assign(t, t + count);
+  double* base = base_buf.data();
+  for (int i = 0; i < count; ++i) t[i] = 1.0;
+  for (; bits != 0; bits >>= 1) {
+    if (bits & 1u)
+      for (int i = 0; i < count; ++i) t[i] *= base[i];
+    if (bits > 1)
+      for (int i = 0; i < count; ++i) base[i] *= base[i];
+  }
+}
+
+}  // namespace
+
+double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir) {
+  const EnvMap& src = table.src_;
+  check_lobe_and_map(src, lobe);
+  const int w = src.width(), h = src.height();
+  const int m = subsamples_for(lobe, h);
+  if (m != 1) return luminance(convolve_exact_at(src, lobe, dir, table.neglect_));
+  const Vec3 r = dir.normalized();
+  const double t_c = detail::support_cos(lobe, table.fraction_, m, w, h);
+  const double cos_r = r.z;
+  const double sin_r = std::hypot(r.x, r.y);
+  const double s_r = direction_to_image(src.convention(), r).x;
+  const double phi_r = std::atan2(r.y, r.x);
+  const double cpr = std::cos(phi_r), spr = std::sin(phi_r);
+  const double dphi = kTwoPi / w;
+  const bool diffuse = lobe.kind == Lobe::Kind::kDiffuse;
+  thread_local std::vector<double> tk, lum;
+  tk.resize(static_cast<std::size_t>(w) + 2);
+  lum.resize(static_cast<std::size_t>(w) + 2);
+  // The kernel's constant factor cancels in the normalisation by the weight sum (exact.h).
+  double acc = 0, weight_sum = 0;
+  for (int y = 0; y < h; ++y) {
+    const double cos_s = table.row_cos_[static_cast<std::size_t>(y)];
+    const double sin_s = table.row_sin_[static_cast<std::size_t>(y)];
+    const double half = cone_half_width(cos_s, sin_s, cos_r, sin_r, t_c);
+    if (half < 0.0) continue;
+    const double a = cos_s * cos_r, b = sin_s * sin_r;
+    const double bc = b * cpr, bs = b * spr;
+    const double centre = s_r * w - 0.5;
+    const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / dphi + 0.5)));
+    int x0 = (static_cast<int>(std::floor(centre)) - reach) % w;
+    if (x0 < 0) x0 += w;
+    const int count = std::min(w, 2 * reach + 2);
+    const float* row = table.lum_.data() + static_cast<std::size_t>(y) * w;
+    const double* cc = table.col_cos_.data();
+    const double* ss = table.col_sin_.data();
+    // the columns as at most two contiguous runs: [x0, w) and [0, rest)
+    int n = 0;
+    for (int start = x0, left = count; left > 0; start = 0) {
+      const int len = std::min(left, w - start);
+      for (int i = 0; i < len; ++i) {
+        const int x = start + i;
+        const double t = a + bc * cc[x] + bs * ss[x];
+        tk[static_cast<std::size_t>(n + i)] = t > 0.0 ? t : 0.0;
+        lum[static_cast<std::size_t>(n + i)] = row[x];
+      }
+      n += len;
+      left -= len;
+    }
+    if (!diffuse) power_in_place(tk.data(), n, lobe.exponent);
+    // four partial sums, so the additions need not wait on each other (and may be vectorised
+    // without reassociating one sum)
+    double pa[4] = {0, 0, 0, 0}, pw[4] = {0, 0, 0, 0};
+    const double* kp = tk.data();
+    const double* lp = lum.data();
+    int i = 0;
+    for (; i + 4 <= n; i += 4)
+      for (int j = 0; j < 4; ++j) {
+        pa[j] += kp[i + j] * lp[i + j];
+        pw[j] += kp[i + j];
+      }
+    for (; i < n; ++i) {
+      pa[0] += kp[i] * lp[i];
+      pw[0] += kp[i];
+    }
+    const double row_acc = (pa[0] + pa[1]) + (pa[2] + pa[3]);
+    const double row_weight = (pw[0] + pw[1]) + (pw[2] + pw[3]);
+    const double omega = table.row_omega_[static_cast<std::size_t>(y)];
+    acc += omega * row_acc;
+    weight_sum += omega * row_weight;
+  }
+  return weight_sum > 0.0 ? acc / weight_sum : 0.0;
+}
+
 namespace {
 
 // The source and output widths share K = gcd(W_s, W_o) "blocks" of longitude: each block

@@ -16,6 +16,8 @@
 #include "ibl/lobe.h"
 #include "ibl/progress.h"
 
+#include <vector>
+
 namespace ibl {
 
 constexpr double kDefaultNeglect = 1e-5;
@@ -28,6 +30,31 @@ double support_fraction(const EnvMap& src, double neglect = kDefaultNeglect);
 // The exact convolution at one direction (any unit direction, any map size).
 Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir,
                       double neglect = kDefaultNeglect);
+
+// What the accuracy check needs of a source map, computed once for all its probes: the
+// luminance of every texel (the check compares luminance, and the luminance of a sum is the
+// sum of the luminances, so one channel replaces three), each column's cos and sin of azimuth
+// and each row's polar angle and solid angle (so the inner loop has no trigonometry), and the
+// support fraction of support_fraction() (a whole pass over the map, no longer one per probe).
+class LuminanceTable {
+ public:
+  LuminanceTable(const EnvMap& src, double neglect = kDefaultNeglect);
+  const EnvMap& source() const { return src_; }
+
+ private:
+  friend double convolve_exact_luminance_at(const LuminanceTable&, const Lobe&, const Vec3&);
+  const EnvMap& src_;
+  std::vector<float> lum_;
+  std::vector<double> col_cos_, col_sin_, row_cos_, row_sin_, row_omega_;
+  double neglect_, fraction_;
+};
+
+// luminance(convolve_exact_at(src, lobe, dir, neglect)), the same sum over the same support
+// with the same normalisation, read from the table: texel centres as the m = 1 case of
+// texel_kernel.h, t = cos θ_s cos θ_r + sin θ_s sin θ_r (cos φ cos φ_r + sin φ sin φ_r), and
+// an integer exponent by repeated squaring instead of pow. Lobes narrow enough to need
+// sub-samples (subsamples_for > 1) or a delta fall back to convolve_exact_at.
+double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir);
 
 // The exact convolution at the texel centres of an out_width x out_height map in the
 // source's convention. When out_width divides the source width, each pair of (output row,

@@ -299,9 +299,9 @@ void verify(const Shared& shared, PrefilteredMap& pm) {
   const std::vector<Vec3> dirs = probe_directions(pm.map, pm.lobe, st.probes, st.seed);
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
+  const LuminanceTable table(shared.source, st.neglect);
   tbb::parallel_for(std::size_t{0}, dirs.size(), [&](std::size_t i) {
-    const Rgb ref = convolve_exact_at(shared.source, pm.lobe, dirs[i], st.neglect);
-    ref_lum[i] = luminance(ref);
+    ref_lum[i] = convolve_exact_luminance_at(table, pm.lobe, dirs[i]);
     err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
   });
   // The peak of the exact filtered map: the larger of the output's and the probes' peaks.

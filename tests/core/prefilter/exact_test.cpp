@@ -52,6 +52,31 @@ TEST(Exact, FurnaceEveryLobeAndSize) {
   }
 }
 
+// The accuracy check's luminance-only sum against the three-channel texel sum it replaces:
+// every lobe kind (whole and fractional exponents, narrow lobes that fall back), both
+// conventions, the poles and the seam.
+TEST(Exact, LuminanceTableMatchesTheFullSum) {
+  for (const Convention conv : {Convention::kBlender, Convention::kGlsl}) {
+    const EnvMap r = random_map(256, 128, 11);
+    EnvMap m(256, 128, conv);
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 256; ++x) m.set(x, y, r.at(x, y));
+    const LuminanceTable table(m);
+    Pcg32 rng(5);
+    std::vector<Vec3> dirs = {Vec3(0, 0, 1), Vec3(0, 0, -1), Vec3(-1, 0, 0), Vec3(-1, 1e-9, 0), Vec3(1, 0, 0)};
+    for (int i = 0; i < 24; ++i) dirs.push_back(sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())));
+    for (const Lobe& lobe : {Lobe::diffuse(), Lobe::phong(1), Lobe::phong(6.35), Lobe::phong(64),
+                             Lobe::phong(203.1), Lobe::phong(4096), Lobe::phong(1e6)}) {
+      for (const Vec3& d : dirs) {
+        const double want = luminance(convolve_exact_at(m, lobe, d));
+        const double got = convolve_exact_luminance_at(table, lobe, d);
+        ASSERT_NEAR(got, want, 2e-6 * std::max(1.0, std::fabs(want)))
+            << lobe.name() << " at " << d.x << "," << d.y << "," << d.z;
+      }
+    }
+  }
+}
+
 TEST(Exact, HalfSkyDiffuseClosedForm) {
   // L = 1 above the horizon: E(n)/pi = (1 + n_z) / 2.
   const EnvMap m = half_sky(512, 256);
