@@ -196,6 +196,8 @@ def scene_roughnesses(scene):
     values = []
     seen = set()
     for obj in scene.objects:
+        if obj.name in (GROUND_NAME, OVERLAY_NAME, SUN_NAME):
+            continue  # what Apply made asks for no lobe
         for slot in getattr(obj, "material_slots", ()):
             mat = slot.material
             if mat is None or mat.name in seen or not compat.uses_nodes(mat):
@@ -642,6 +644,15 @@ def apply_ground(scene, height):
     if mat is None:
         mat = bpy.data.materials.new(GROUND_NAME)
         mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)
+        # a plain diffuse catcher on every version (5.0 gives a new material a Principled BSDF,
+        # whose specular the catcher would catch as well)
+        nt = compat.enable_nodes(mat)
+        nt.nodes.clear()
+        d = nt.nodes.new("ShaderNodeBsdfDiffuse")
+        d.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+        o = nt.nodes.new("ShaderNodeOutputMaterial")
+        o.location = (250, 0)
+        nt.links.new(d.outputs["BSDF"], o.inputs["Surface"])
     if not obj.data.materials:
         obj.data.materials.append(mat)
     return obj

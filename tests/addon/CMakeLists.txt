@@ -28,7 +28,7 @@ find_program(IBL_XVFB_RUN xvfb-run)
 # hang is reported by the driver with Blender's log, not cut off by CTest.
 function(ibl_addon_test version case map samples timeout blender_args)
   set(_others 90)
-  if(case STREQUAL "sun" OR case STREQUAL "nosun")
+  if(case STREQUAL "sun" OR case STREQUAL "nosun" OR case STREQUAL "artist")
     set(_others 210)
   endif()
   math(EXPR _inner "${timeout} - ${_others}")
@@ -56,6 +56,11 @@ foreach(_line IN LISTS _version_lines)
     set(_args --bpy ${IBL_CACHE_DIR}/bpy-${_version}/bin/python --expect-version ${_version})
   endif()
   ibl_addon_test(${_version} compat sunrise 1 180 "${_args}")
+  # As an artist meets it, on every version: undo, the catcher seen by camera and shadow rays
+  # only, the live drivers, Check Accuracy, exposure / balance / Force a Sun / preview, the
+  # panel's words and width, Restore and re-Apply, bad input, and the farm copy two folders
+  # deeper rendering the same frame without the addon.
+  ibl_addon_test(${_version} artist sunrise 64 420 "${_args}")
   if(_depth STREQUAL "full")
     # sunrise: a sun (0.7 deg, 72% of the light); studio: a softbox the analysis takes as the
     # dominant light (6.3 deg, 67%); courtyard: no dominant light.

@@ -414,11 +414,13 @@ def restore_checks():
     op("prefiltered_ibl.restore")
     clean = counts()
     res, err = op("prefiltered_ibl.apply")
-    first = counts()
+    first, names = counts(), {i.name for i in bpy.data.images}
     res, err = op("prefiltered_ibl.apply")
     second = counts()
     check("re-Apply replaces, adds no datablock", res == {"FINISHED"} and first == second,
-          detail="%s -> %s" % (first, second))
+          detail="%s -> %s; new images %s; images %s" % (
+              first, second, sorted({i.name for i in bpy.data.images} - names),
+              [(i.name, i.filepath, i.users) for i in bpy.data.images] if first != second else ""))
     res, err = op("prefiltered_ibl.restore")
     after = counts()
     diff = {k: after[k] - clean[k] for k in after if after[k] != clean[k]}

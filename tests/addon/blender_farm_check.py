@@ -84,6 +84,8 @@ scene.render.engine = "CYCLES"
 scene.cycles.samples = 1
 scene.cycles.use_denoising = False
 scene.render.resolution_x = scene.render.resolution_y = 16
+if hasattr(scene.render.image_settings, "media_type"):  # 5.0: the kind of output first
+    scene.render.image_settings.media_type = "IMAGE"
 scene.render.image_settings.file_format = "OPEN_EXR"
 scene.render.filepath = os.path.join(folder, "farm_frame.exr")
 bpy.ops.render.render(write_still=True)

@@ -2,11 +2,14 @@
 
     xvfb-run blender --factory-startup SCENE.blend --python blender_ui_checks.py -- JOB.json
 
-A timer drives the UI like a user: Apply with INVOKE_DEFAULT in the Properties editor (World
-tab) must return RUNNING_MODAL, run in a worker thread while the UI's timers keep firing, and
-finish with the lamp made; then a slow Prefilter is cancelled from the panel's Cancel operator
-and must leave no file behind. Writes OUT/results.json like blender_addon_checks.py and
-OUT/panel.png, a screenshot of the panel.
+A timer drives the UI like a user: the Cube is moved (one undo step, as a drag makes), then
+Apply with INVOKE_DEFAULT in the Properties editor (World tab) must return RUNNING_MODAL, run
+in a worker thread while the UI's timers keep firing, and finish with the lamp made; Ctrl+Z,
+pressed as a key (Window.event_simulate, Blender started with --enable-event-simulate), must
+undo exactly the Apply and keep the move, Ctrl+Shift+Z bring the Apply back; then a slow
+Prefilter is cancelled from the panel's Cancel operator and must leave no file behind.
+Writes OUT/results.json like blender_addon_checks.py and OUT/panel.png, a screenshot of the
+panel.
 """
 import json
 import os
@@ -78,6 +81,9 @@ def step():
         nt.links.new(env.outputs["Color"], bg.inputs["Color"])
         nt.links.new(bg.outputs["Background"], out.inputs["Surface"])
         bpy.ops.wm.save_mainfile()
+        bpy.ops.ed.undo_push(message="set up")
+        bpy.data.objects["Cube"].location.x = 2.0
+        bpy.ops.ed.undo_push(message="Move")
         # the largest area becomes a Properties editor on the World tab
         win, area = props_area()
         area.type = "PROPERTIES"
@@ -111,6 +117,29 @@ def step():
               detail=world_settings().last_message or world_settings().last_error)
         check("Sun lamp made", bpy.data.objects.get("IBL Sun") is not None)
         check("progress reached 1", job.fraction >= 0.999, value=job.fraction)
+        state["step"] = "undo_press"
+        return 0.3
+    if s in ("undo_press", "redo_press"):
+        win, area = props_area()
+        x, y = area.x + area.width // 2, area.y + area.height // 2
+        win.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
+        win.event_simulate(type="Z", value="PRESS", x=x, y=y, ctrl=True, shift=(s == "redo_press"))
+        win.event_simulate(type="Z", value="RELEASE", x=x, y=y, ctrl=True, shift=(s == "redo_press"))
+        state["step"] = "undo_check" if s == "undo_press" else "redo_check"
+        return 0.5
+    if s == "undo_check":
+        cube = bpy.data.objects["Cube"]
+        check("Ctrl+Z after Apply undoes exactly the Apply (the move stays)",
+              bpy.data.objects.get("IBL Sun") is None and bpy.data.objects.get("IBL Ground") is None
+              and abs(cube.location.x - 2.0) < 1e-9 and not world_settings().residual_image,
+              detail="lamp %s, cube x %.3f" % (bpy.data.objects.get("IBL Sun"), cube.location.x))
+        state["step"] = "redo_press"
+        return 0.1
+    if s == "redo_check":
+        cube = bpy.data.objects["Cube"]
+        check("Ctrl+Shift+Z brings the Apply back", bpy.data.objects.get("IBL Sun") is not None
+              and abs(cube.location.x - 2.0) < 1e-9 and bool(world_settings().residual_image),
+              detail="cube x %.3f" % cube.location.x)
         # a slow Prefilter (tight tolerance, new lobes), cancelled from the panel's button
         s_ = world_settings()
         s_.tolerance = 0.0002

@@ -143,7 +143,7 @@ def main():
                         "import bpy; bpy.ops.wm.save_as_mainfile(filepath=%r)" % blend],
                        capture_output=True, check=True, env=env)
         cmd = [xvfb, "-a", "-s", "-screen 0 1100x1500x24", args.blender, "--factory-startup",
-               "--python-exit-code", "1", blend, "--python",
+               "--enable-event-simulate", "--python-exit-code", "1", blend, "--python",
                os.path.join(here, "blender_ui_checks.py"), "--", job_path]
     else:
         script = {"compat": "blender_compat_checks.py",
