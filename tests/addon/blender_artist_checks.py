@@ -151,7 +151,7 @@ def catcher_checks(scene):
     metal = checks.sphere(scene, "cat_metal", principled("cat_m", 1.0, 0.25, (0.9, 0.9, 0.9)))
     diffuse.location = (-1.1, 0, 1.0)
     metal.location = (1.1, 0, 1.0)
-    checks.setup_render(scene, SIZE, SAMPLES, transparent=True)
+    checks.setup_render(scene, SIZE, 2 * SAMPLES, transparent=True)
     scene.render.resolution_x = 2 * SIZE
     scene.cycles.max_bounces = 2
     scene.cycles.diffuse_bounces = 2
