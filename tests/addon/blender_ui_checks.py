@@ -66,6 +66,11 @@ def step():
     if s != "setup":
         from prefiltered_ibl import operators
     if s == "setup":
+        # the factory layout's own Properties editor, before the test turns another area into one
+        win = bpy.context.window_manager.windows[0]
+        props = [a for a in win.screen.areas if a.type == "PROPERTIES"]
+        state["default_width"] = props[0].width if props else None
+        state["window_width"] = win.width
         bpy.ops.preferences.addon_install(filepath=JOB["zip"], overwrite=True)
         addon_utils.enable("prefiltered_ibl", default_set=True)
         scene = bpy.context.scene
@@ -181,12 +186,100 @@ def step():
         state["step"] = "shot"
         return 0.5
     if s == "shot":
+        width_checks()
         win, area = props_area()
         with bpy.context.temp_override(window=win, screen=win.screen, area=area):
             bpy.ops.screen.screenshot_area(filepath=os.path.join(OUT, "panel.png"))
         check("panel screenshot", os.path.isfile(os.path.join(OUT, "panel.png")))
         finish(0 if all(c["ok"] for c in CHECKS) else 1)
     return None
+
+
+class Recorder:
+    """Records what the panels draw: each label's text and the column it lands in (a property
+    split's left 40% for the key, its right 60% for the value, else the whole width)."""
+
+    def __init__(self, out, where="full"):
+        self.out, self.where = out, where
+
+    def _child(self, *a, **k):
+        return Recorder(self.out, self.where)
+
+    row = column = box = column_flow = grid_flow = _child
+
+    def split(self, factor=0.5, **k):
+        return _Split(self.out, factor)
+
+    def label(self, text="", icon="NONE", **k):
+        self.out.append((text, self.where, icon != "NONE"))
+
+    def prop(self, *a, **k):
+        pass
+
+    def operator(self, *a, **k):
+        return type("Props", (), {})()
+
+    def separator(self, **k):
+        pass
+
+    def template_icon(self, *a, **k):
+        pass
+
+
+class _Split(Recorder):
+    def __init__(self, out, factor):
+        super().__init__(out, "split")
+        self.factor, self.n = factor, 0
+
+    def _child(self, *a, **k):
+        self.n += 1
+        return Recorder(self.out, ("key", self.factor) if self.n == 1 else ("value", self.factor))
+
+    row = column = _child
+
+    def label(self, text="", icon="NONE", **k):
+        self.n += 1
+        self.out.append((text, ("key", self.factor) if self.n == 1 else ("value", self.factor), icon != "NONE"))
+
+
+def width_checks():
+    """Every line the panels draw fits the factory layout's Properties editor, in pixels (blf
+    with the UI's label font and size)."""
+    import blf
+    from prefiltered_ibl import panels
+    width = state.get("default_width")
+    check("the factory layout has a Properties editor", width is not None,
+          detail="window %s px wide" % state.get("window_width"))
+    if width is None:
+        return
+    prefs = bpy.context.preferences
+    scale = prefs.system.ui_scale
+    unit = 20.0 * scale  # Blender's UI unit
+    points = prefs.ui_styles[0].widget_label.points
+    blf.size(0, points * scale)  # 3.4 takes the size alone (dpi is deprecated there)
+    lines = []
+    ctx = type("Ctx", (), {"scene": bpy.context.scene, "world": bpy.context.scene.world})()
+    for cls in panels.CLASSES:
+        cls.draw(type("Self", (), {"layout": Recorder(lines)})(), ctx)
+    # the region less the panel's margins and the sub-panel's indent; a key or value has its
+    # share of the split less half a unit of padding; an icon takes a unit
+    usable = width - 2.5 * unit
+    worst = (0.0, "")
+    too_wide = []
+    for text, column, icon in lines:
+        if column == "full" or column == "split":
+            room = usable
+        else:
+            kind, factor = column
+            room = usable * (factor if kind == "key" else 1 - factor) - 0.5 * unit
+        room -= unit if icon else 0
+        w = blf.dimensions(0, text)[0]
+        if w / max(room, 1.0) > worst[0]:
+            worst = (w / max(room, 1.0), text)
+        if w > room:
+            too_wide.append("%r %.0f > %.0f px" % (text, w, room))
+    check("every panel line fits the factory layout's Properties editor (%d px)" % width, not too_wide,
+          value=round(worst[0], 3), detail="widest %r; %s" % (worst[1], "; ".join(too_wide)[:400]))
 
 
 bpy.app.timers.register(tick, first_interval=1.0)

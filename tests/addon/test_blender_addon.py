@@ -142,7 +142,7 @@ def main():
         subprocess.run([args.blender, "-b", "--factory-startup", "--python-expr",
                         "import bpy; bpy.ops.wm.save_as_mainfile(filepath=%r)" % blend],
                        capture_output=True, check=True, env=env)
-        cmd = [xvfb, "-a", "-s", "-screen 0 1100x1500x24", args.blender, "--factory-startup",
+        cmd = [xvfb, "-a", "-s", "-screen 0 1920x1080x24", args.blender, "--factory-startup",
                "--enable-event-simulate", "--python-exit-code", "1", blend, "--python",
                os.path.join(here, "blender_ui_checks.py"), "--", job_path]
     else:
