@@ -74,8 +74,9 @@ def tex_mapping_path(node):
 
 
 def _uniform(scale):
+    """Equal and positive: a negative scale turns every direction around, which no rotation does."""
     s = [float(x) for x in scale]
-    return all(abs(x - s[0]) <= 1e-6 * max(1.0, abs(s[0])) for x in s) and abs(s[0]) > _EPS
+    return all(abs(x - s[0]) <= 1e-6 * max(1.0, abs(s[0])) for x in s) and s[0] > _EPS
 
 
 def _zero(v):
@@ -105,10 +106,11 @@ def plan(stages, env_node):
             name = st.get("node", env_node) if kind == "mapping" else env_node
             what = "the Mapping node '%s'" % name if kind == "mapping" else \
                 "the texture mapping of '%s'" % env_node
-            if "Rotation" in linked:
-                return None, "the Rotation of %s is linked" % what
+            for socket in ("Rotation", "Location", "Scale"):
+                if socket in linked:
+                    return None, "the %s of %s is linked" % (socket, what)
             if not _uniform(st.get("scale", (1.0, 1.0, 1.0))):
-                return None, "%s scales unevenly" % what
+                return None, "%s scales unevenly or by a negative amount" % what
             if typ in ("POINT", "TEXTURE") and not _zero(st.get("location", (0.0, 0.0, 0.0))):
                 return None, "%s has a Location" % what
             if kind == "tex_mapping" and tuple(st.get("mapping", ("X", "Y", "Z"))) != ("X", "Y", "Z"):
@@ -122,7 +124,7 @@ def plan(stages, env_node):
             what = "the Vector Rotate node '%s'" % name
             typ = st.get("type", "AXIS_ANGLE")
             inv = bool(st.get("invert", False))
-            if not _zero(st.get("center", (0.0, 0.0, 0.0))):
+            if not _zero(st.get("center", (0.0, 0.0, 0.0))) or "Center" in linked:
                 return None, "%s has a Center" % what
             if typ == "EULER_XYZ":
                 if "Rotation" in linked:

@@ -377,14 +377,15 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
             _prefilter_store(settings, pre, path, lobes)
             before = settings.applied() or {}
             scene_setup._note(world, "user_strength", user)
-            if a.get("has_sun"):
-                scene_setup.apply_world(world, a["residual"], blend)
-                if settings.sun_in_background:
-                    cam = scene_setup.load_image(copy, blend, reuse=before.get("camera_image"))
-                    scene_setup._note(world, "camera_image", cam.name)
-                    scene_setup.apply_camera_background(world, cam)
-                else:
-                    scene_setup.remove_camera_background(world)
+            scene_setup._note(world, "share", float(a["share"]) if a.get("has_sun") else 0.0)
+            # the world reads the maps folder only: the residual, or without a sun the copy
+            scene_setup.apply_world(world, a["residual"] if a.get("has_sun") else copy, blend)
+            if a.get("has_sun") and settings.sun_in_background:
+                cam = scene_setup.load_image(copy, blend, reuse=before.get("camera_image"))
+                scene_setup._note(world, "camera_image", cam.name)
+                scene_setup.apply_camera_background(world, cam)
+            else:
+                scene_setup.remove_camera_background(world)
             lamp, lamp_messages = scene_setup.apply_sun(scene, world, a, src)
             scene_setup.apply_ground(scene, settings.ground_height)
             scene_setup.apply_overlay(scene, settings.ground_height, settings.show_floor_overlay)
@@ -395,7 +396,7 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
             scene_setup.apply_levels(world)
             for w in src["warnings"] + lamp_messages:
                 self.report({"WARNING"}, w)
-            parts = ["world uses the residual" if a.get("has_sun") else "no sun: the world keeps its map",
+            parts = ["world uses the residual" if a.get("has_sun") else "no sun: the world shows the map's copy",
                      "Sun lamp" if a.get("has_sun") else "no lamp",
                      "ground at %.2f" % settings.ground_height,
                      "node group '%s' (%d maps)" % (scene_setup.GROUP_NAME, len(maps))]

@@ -115,7 +115,10 @@ def unpack_image(img, blend_path):
     stem = os.path.splitext(os.path.basename(blend_path))[0]
     folder = os.path.join(paths.blend_folder(blend_path), paths.safe_name(stem, "scene") + paths.FOLDER_SUFFIX,
                           PACKED_FOLDER)
-    name = paths.safe_name(os.path.splitext(img.name)[0], "image") + ext
+    import hashlib
+    # the bytes' hash in the name: two packed images never share a file
+    name = "%s_%s%s" % (paths.safe_name(os.path.splitext(img.name)[0], "image"),
+                        hashlib.sha1(data).hexdigest()[:12], ext)
     return paths.write_if_changed(os.path.join(folder, name), data)
 
 
@@ -290,9 +293,11 @@ def apply_world(world, residual_path, blend_path):
     current = env.image
     if current is not None and current.name != settings.residual_image:
         settings.original_image = current.name
-        # keep the original in the .blend for Restore (which takes the fake user off again)
-        _note(world, "original_had_fake_user", bool(current.use_fake_user), keep_first=True)
-        current.use_fake_user = True
+        # keep the original in the .blend for Restore, which takes off the fake user Apply set
+        # (and only that one: an image the user gave a fake user keeps it)
+        if not current.use_fake_user:
+            current.use_fake_user = True
+            _note(world, "fake_user_set_on", current.name)
     img = load_image(residual_path, blend_path, reuse=settings.residual_image)
     env.image = img
     settings.residual_image = img.name
@@ -564,15 +569,22 @@ def apply_levels(world):
         src = world_source.find_environment(describe(world.node_tree))
     except world_source.SourceError:
         return
-    a = settings.analysis() or {}
-    share = float(a.get("share", 0.0)) if a.get("has_sun") else 0.0
+    # the share of the analysis Apply used (a later Analyze does not change what Apply made)
+    share = float(applied.get("share", 0.0))
     s_sun, s_sky = balance.scales(share, settings.sun_balance, settings.exposure)
     k = 2.0 ** float(settings.exposure)
     bg = world.node_tree.nodes[src["background_node"]]
-    user = float(applied["user_strength"])
     linked = src.get("strength_linked", False)
-    if not linked:
+    if linked:
+        # a linked Strength is the user's to drive: the sky is not scaled, the lamp is set once
+        user = float(applied["user_strength"])
+        s_sun, s_sky, k = s_sun / s_sky, 1.0, 1.0
+    else:
+        # the strength as it is now, the user's live edits included, without the last scale
+        old = float(applied.get("sky_scale", 1.0))
+        user = float(bg.inputs["Strength"].default_value) / old if old > 0 else float(applied["user_strength"])
         bg.inputs["Strength"].default_value = user * s_sky
+    _note(world, "user_strength", user)
     _note(world, "sky_scale", s_sky)
     strength_now = float(bg.inputs["Strength"].default_value)
     path = strength_socket_path(src)
@@ -941,6 +953,7 @@ def restore(scene, world):
     source-copy images, the node group when no material uses it) removed."""
     settings = world.prefiltered_ibl
     applied = settings.applied() or {}
+    put_back = False
     if compat.uses_nodes(world):
         nt = world.node_tree
         try:
@@ -952,13 +965,15 @@ def restore(scene, world):
             original = bpy.data.images.get(settings.original_image) if settings.original_image else None
             if original is not None and env.image is not None and env.image.name == settings.residual_image:
                 env.image = original
+                put_back = True
             bg = nt.nodes[src["background_node"]]
-            if "sky_scale" in applied and not src.get("strength_linked") and applied["sky_scale"] > 0:
-                bg.inputs["Strength"].default_value = bg.inputs["Strength"].default_value / applied["sky_scale"]
+            k = applied.get("sky_scale", 1.0)
+            if not src.get("strength_linked") and k > 0 and k != 1.0:
+                bg.inputs["Strength"].default_value = bg.inputs["Strength"].default_value / k
         _remove_drivers(nt, 'nodes["%s"].inputs["Strength"].default_value' % (CAMERA_PREFIX + " Background"))
         remove_camera_background(world)
     original = bpy.data.images.get(settings.original_image) if settings.original_image else None
-    if original is not None and applied.get("original_had_fake_user") is False:
+    if original is not None and put_back and applied.get("fake_user_set_on") == original.name:
         original.use_fake_user = False
     for name in (SUN_NAME, GROUND_NAME, OVERLAY_NAME):
         obj = bpy.data.objects.get(name)
@@ -981,7 +996,19 @@ def restore(scene, world):
             group_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
             bpy.data.node_groups.remove(group)
         else:
+            # materials use it: it keeps following the (now unscaled) Background strength
             kept_group = True
+            node = group.nodes.get(GROUP_STRENGTH)
+            gpath = 'nodes["%s"].inputs["Scale"].default_value' % GROUP_STRENGTH
+            _remove_drivers(group, gpath)
+            if node is not None and compat.uses_nodes(world):
+                try:
+                    src = world_source.find_environment(describe(world.node_tree))
+                    node.inputs["Scale"].default_value = src["strength"]
+                    if not src.get("strength_linked"):
+                        _driver(group, gpath, -1, world, strength_socket_path(src), "var")
+                except world_source.SourceError:
+                    pass
     for name in [settings.residual_image, applied.get("camera_image", "")] + group_images:
         if name != settings.original_image:
             _remove_image(name)

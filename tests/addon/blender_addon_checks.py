@@ -7,6 +7,7 @@ JOB.json: {"case": "sun" | "nosun" | "errors", "zip": ..., "map": ..., "out": ..
            "detail"}], ...}; the caller (test_blender_addon.py) prints it and fails on any
 "ok": false. Numbers, never pictures by eye: every render is a float EXR read back here.
 """
+import filecmp
 import importlib
 import json
 import math
@@ -584,8 +585,10 @@ def case_click_through(map_path, sun_expected):
               value=math.degrees(lamp.data.angle))
     else:
         check("no Sun lamp without a dominant light", lamp is None)
-        check("world keeps the original map", env.image.filepath == bpy.data.images.load(
-            map_path, check_existing=True).filepath)
+        shown = bpy.path.abspath(env.image.filepath)
+        check("no sun: the world shows the map's copy in the maps folder (farm-safe)",
+              env.image.filepath.startswith("//scene_ibl/") and os.path.isfile(shown)
+              and open(shown, "rb").read() == open(map_path, "rb").read(), detail=env.image.filepath)
     bpy.ops.wm.save_mainfile()
     return scene, world, s, a, lamp
 
@@ -713,7 +716,8 @@ def case_nosun():
     env = next((n for n in bare.node_tree.nodes if n.type == "TEX_ENVIRONMENT"), None)
     check("File source: Apply builds the world's Environment Texture",
           res == {"FINISHED"} and env is not None and env.image is not None
-          and os.path.samefile(bpy.path.abspath(env.image.filepath), JOB["map"]), detail=err)
+          and filecmp.cmp(bpy.path.abspath(env.image.filepath), JOB["map"], shallow=False),
+          detail="%s %s" % (env and env.image and env.image.filepath, err))
     p = bare.prefiltered_ibl.prefilter_result()
     check("File source: the maps made for the world texture are reused (same content hash)",
           p is not None and p["made"] == [], value=None if p is None else p["reused"])

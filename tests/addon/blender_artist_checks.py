@@ -216,7 +216,10 @@ def live_link_checks(scene):
         drivers += list(ad.drivers) if ad else []
     check("the live link is drivers with simple expressions (no Python at render time)",
           len(drivers) >= 5 and all(fc.driver.is_simple_expression and fc.driver.is_valid for fc in drivers),
-          value=len(drivers), detail=str([(fc.data_path, fc.driver.expression) for fc in drivers][:8]))
+          value=len(drivers), detail="not simple or invalid: %s" % [
+              (fc.id_data.name, fc.data_path, fc.array_index, fc.driver.expression,
+               [v.targets[0].data_path for v in fc.driver.variables])
+              for fc in drivers if not (fc.driver.is_simple_expression and fc.driver.is_valid)])
     mp = world().node_tree.nodes["Mapping"]
     mp.inputs["Rotation"].default_value = (math.radians(12), math.radians(-8), math.radians(73))
     checks.env_node(world()).texture_mapping.rotation = (0.0, 0.0, math.radians(-25))
@@ -300,6 +303,18 @@ def levels_checks():
               abs(total - 1.0) < 1e-5 and abs(p * s_sun - addon("balance").target_share(p, b)) < 1e-5,
               value=total)
     s.sun_balance = 0.0
+    # an edit of the Background strength after Apply is the user's: a later balance keeps it
+    bg.inputs["Strength"].default_value = 2.0
+    s.sun_balance = 0.3
+    s_sun, s_sky = addon("balance").scales(p, 0.3)
+    bpy.context.view_layer.update()
+    check("a balance change keeps a hand edit of the Background strength",
+          abs(s.applied()["user_strength"] - 2.0) < 1e-6 and abs(bg.inputs["Strength"].default_value - 2.0 * s_sky) < 1e-6
+          and abs(lamp.data.energy - 2.0 * s_sun * peak) < 1e-4 * lamp.data.energy,
+          value=s.applied()["user_strength"])
+    s.sun_balance = 0.0
+    bg.inputs["Strength"].default_value = user
+    bpy.context.view_layer.update()
     s.exposure = -1.0
     bpy.context.view_layer.update()
     check("exposure -1 halves sun and sky", abs(lamp.data.energy / (user * peak) - 0.5) < 1e-5

@@ -460,15 +460,19 @@ class LiveLinkTest(unittest.TestCase):
             d = live_link.world_direction(pivots, m)
             ref = rotation.map_to_world(stages, m)
             self.assertLess(rotation.angle_between(d, ref), 1e-9, (stages, d, ref))
-            # every driven channel copies its source value with its sign
-            for p in pivots:
+            # every driven channel copies its source value with its sign, from its own node
+            for p, st in zip(pivots, stages):
                 for c in p.channels:
                     self.assertIn(c.expression, ("var", "-var"))
+                    node = st.get("node", "Env") if st["kind"] != "tex_mapping" else "Env"
+                    self.assertIn('nodes["%s"]' % node, c.source)
 
     def test_refuses_what_is_not_a_rotation(self):
         base = {"kind": "mapping", "type": "POINT", "rotation": (0.1, 0.2, 0.3), "node": "Mapping"}
         for change, words in (({"location": (1.0, 0, 0)}, "has a Location"),
                               ({"scale": (1.0, 2.0, 1.0)}, "scales unevenly"),
+                              ({"scale": (-1.0, -1.0, -1.0)}, "negative"),
+                              ({"linked": ["Location"]}, "Location of"),
                               ({"linked": ["Rotation"]}, "is linked")):
             st = dict(base, **change)
             pivots, reason = live_link.plan([st], "Env")

@@ -130,7 +130,8 @@ void power_in_place(double* t, int count, double n) {
   thread_local std::vector<double> base_buf;
   base_buf.assign(t, t + count);
   double* base = base_buf.data();
-  for (int i = 0; i < count; ++i) t[i] = 1.0;
+  // t^0 is 1 in front and 0 behind (Lobe::kernel), as every other power of the clamped t
+  for (int i = 0; i < count; ++i) t[i] = t[i] > 0.0 ? 1.0 : 0.0;
   for (; bits != 0; bits >>= 1) {
     if (bits & 1u)
       for (int i = 0; i < count; ++i) t[i] *= base[i];

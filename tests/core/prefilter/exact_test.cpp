@@ -65,7 +65,7 @@ TEST(Exact, LuminanceTableMatchesTheFullSum) {
     Pcg32 rng(5);
     std::vector<Vec3> dirs = {Vec3(0, 0, 1), Vec3(0, 0, -1), Vec3(-1, 0, 0), Vec3(-1, 1e-9, 0), Vec3(1, 0, 0)};
     for (int i = 0; i < 24; ++i) dirs.push_back(sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())));
-    for (const Lobe& lobe : {Lobe::diffuse(), Lobe::phong(1), Lobe::phong(6.35), Lobe::phong(64),
+    for (const Lobe& lobe : {Lobe::diffuse(), Lobe::phong(0), Lobe::phong(1), Lobe::phong(6.35), Lobe::phong(64),
                              Lobe::phong(203.1), Lobe::phong(4096), Lobe::phong(1e6)}) {
       for (const Vec3& d : dirs) {
         const double want = luminance(convolve_exact_at(m, lobe, d));
