@@ -291,7 +291,9 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   return result;
 }
 
-void verify(const Shared& shared, PrefilteredMap& pm) {
+// progress(f), f in [0, 1] over the probes, is called from this thread between chunks of
+// probes (never from TBB's workers), so a cancel lands within one chunk's time.
+void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   const PrefilterSettings& st = shared.settings;
   AccuracyReport& rep = pm.report;
   if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
@@ -300,10 +302,17 @@ void verify(const Shared& shared, PrefilteredMap& pm) {
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
   const LuminanceTable table(shared.source, st.neglect);
-  tbb::parallel_for(std::size_t{0}, dirs.size(), [&](std::size_t i) {
-    ref_lum[i] = convolve_exact_luminance_at(table, pm.lobe, dirs[i]);
-    err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
-  });
+  constexpr std::size_t kChunk = 32;
+  for (std::size_t start = 0; start < dirs.size(); start += kChunk) {
+    const std::size_t end = std::min(dirs.size(), start + kChunk);
+    tbb::parallel_for(start, end, [&](std::size_t i) {
+      ref_lum[i] = convolve_exact_luminance_at(table, pm.lobe, dirs[i]);
+      err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
+    });
+    if (progress && !progress(static_cast<double>(end) / static_cast<double>(dirs.size()))) {
+      throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+    }
+  }
   // The peak of the exact filtered map: the larger of the output's and the probes' peaks.
   double peak = rep.peak;
   for (double l : ref_lum) peak = std::max(peak, l);
@@ -400,10 +409,14 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
     if (method == Method::kAuto) {
       method = choose_method(shared, lobe, width, &reason);
     }
+    // the check's share of this lobe: the last 30%
+    const ProgressFn check = [&](double f) {
+      return !progress || progress((static_cast<double>(i) + 0.7 + 0.3 * f) / total);
+    };
     PrefilteredMap pm = run_one(shared, lobe, method, width, sub);
     pm.report.reason = reason;
     if (settings.verify) {
-      verify(shared, pm);
+      verify(shared, pm, check);
       // Auto refines what the check shows is not enough: double the width while it helps,
       // and keep the finer map only if it measured lower (else the coarser one stays).
       while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
@@ -411,7 +424,7 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
         const double before = pm.report.measured_max;
         PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
         finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);
-        verify(shared, finer);
+        verify(shared, finer, check);
         if (!(finer.report.measured_max < before)) {
           pm.report.reason += "; width " + std::to_string(finer.report.width) + " measured " +
                               std::to_string(finer.report.measured_max) + ", no better: kept width " +

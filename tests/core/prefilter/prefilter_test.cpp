@@ -206,5 +206,26 @@ TEST(Prefilter, CancelThrowsCancelled) {
   }
 }
 
+// The accuracy check reports progress between its chunks of probes and honours a cancel there:
+// a callback that refuses once the check has begun (past 70% of the only lobe) stops it.
+TEST(Prefilter, CancelDuringTheCheck) {
+  const EnvMap sky = make_sky(256, 128);
+  double last = 0;
+  bool saw_check = false;
+  try {
+    prefilter(sky, {Lobe::phong(64)}, {}, [&](double f) {
+      EXPECT_GE(f, last - 1e-12);  // never goes back
+      last = f;
+      if (f > 0.7 && f < 1.0) saw_check = true;
+      return !saw_check;
+    });
+    FAIL() << "not cancelled";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kCancelled);
+  }
+  EXPECT_TRUE(saw_check);
+  EXPECT_LT(last, 1.0);
+}
+
 }  // namespace
 }  // namespace ibl
