@@ -168,6 +168,9 @@ def step():
         return 0.05
     if s == "cancel_wait":
         job = state["job"]
+        trace = state.setdefault("trace", [])
+        if not trace or trace[-1][1] != round(job.fraction, 4):
+            trace.append((round(time.monotonic() - state["t1"], 2), round(job.fraction, 4)))
         if operators.running_job() is not None:
             if time.monotonic() - state["t1"] > 60:
                 check("cancel stops the job", False, detail="still running after 60 s")
@@ -175,7 +178,8 @@ def step():
             return 0.05
         took = time.monotonic() - state["t1"]
         check("Cancel stops the Prefilter", job is not None and operators.is_cancel(job.error),
-              value=round(took, 3), detail="seconds from Cancel to the end; %r" % (job and job.error))
+              value=round(took, 3), detail="seconds from Cancel to the end; %r; (seconds, fraction) %s" % (
+                  job and job.error, state.get("trace", [])[:12]))
         s_ = world_settings()
         folder = os.path.dirname(bpy.path.abspath(json.loads(s_.prefilter_json)["maps"]["diffuse"]))
         check("a cancelled Prefilter leaves the folder as it was",

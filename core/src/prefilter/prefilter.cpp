@@ -198,6 +198,9 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   rep.height = std::max(1, width / 2);
   const auto t0 = Clock::now();
   double sampled_std_error = 0;
+  // The bright spots are added after the method's own progress reached 1: asked again at 1,
+  // the callback can still cancel them.
+  const std::function<bool()> still = [&]() { return !progress || progress(1.0); };
 
   if (lobe.kind == Lobe::Kind::kMirror) {
     // The mirror is the map itself: no convolution, no error of its own.
@@ -224,7 +227,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
                             : choose_level(lobe, shared.residual_pyramid);
       const EnvMap& level_map = shared.residual_pyramid[static_cast<std::size_t>(level)];
       result.map = convolve_exact(level_map, lobe, rep.width, rep.height, progress, st.neglect);
-      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction);
+      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction,
+                still);
       rep.source_width = level_map.width();
       rep.spots = static_cast<int>(shared.split->spots.size());
       char buf[160];
@@ -269,7 +273,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
       filter.window = static_cast<ShWindow>(st.sh_window);
       filter.window_width = bands + 1.0;
       result.map = sh_render(shared.coeffs, rep.width, rep.height, filter, src.convention(), progress);
-      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction);
+      add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction,
+                still);
       rep.sh_bands = bands;
       rep.spots = static_cast<int>(shared.split->spots.size());
       rep.source_width = src.width();

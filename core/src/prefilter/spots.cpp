@@ -80,7 +80,7 @@ SpotGeometry spot_geometry(const Spot& s, int w, int h, Convention c) {
 }  // namespace
 
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
-               double fraction) {
+               double fraction, const std::function<bool()>& keep_going) {
   if (spots.empty()) return;
   if (lobe.kind == Lobe::Kind::kMirror) {
     throw Error(ErrorCode::kInvalidArgument, "add_spots: the mirror lobe has no spread");
@@ -96,8 +96,13 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
   const bool blender = out.convention() == Convention::kBlender;
   const double dphi_o = kTwoPi / wo;
 
-  // Parallel over output rows: each row visits every spot whose cone reaches it.
-  tbb::parallel_for(0, ho, [&](int yo) {
+  // Parallel over output rows: each row visits every spot whose cone reaches it. Bands of
+  // 32 rows, so a cancel is seen between them (a full-resolution map with hundreds of spots
+  // takes seconds).
+  constexpr int kBand = 32;
+  for (int y0 = 0; y0 < ho; y0 += kBand) {
+  if (keep_going && !keep_going()) throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+  tbb::parallel_for(y0, std::min(ho, y0 + kBand), [&](int yo) {
     const double theta_o = kPi * (yo + 0.5) / ho;
     const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
     for (const Spot& s : spots) {
@@ -122,6 +127,7 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       }
     }
   });
+  }
 }
 
 }  // namespace ibl

@@ -7,6 +7,7 @@
 // the residual is smooth.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "ibl/envmap.h"
@@ -38,7 +39,9 @@ SpotSplit split_spots(const EnvMap& map, int max_spots = 2048, double ratio = 16
 // convention as the source): out(r) += sum over spots of excess * integral over the spot's
 // texel of k(r . w) dw, with the same texel quadrature as the exact sum, over the output
 // texels inside each spot's support cone. `source_width/height` are the spots' grid.
+// `keep_going` is asked between bands of output rows, from the calling thread; when it
+// returns false the sum stops and Error(kCancelled) is thrown (`out` is then partial).
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int source_width, int source_height,
-               const Lobe& lobe, double support_fraction);
+               const Lobe& lobe, double support_fraction, const std::function<bool()>& keep_going = {});
 
 }  // namespace ibl

@@ -206,6 +206,33 @@ TEST(Prefilter, CancelThrowsCancelled) {
   }
 }
 
+// Adding the bright spots (after the method's own progress has reached the end of the map)
+// asks the callback again between bands of rows, so a cancel lands there too.
+TEST(Prefilter, CancelWhileAddingSpots) {
+  EnvMap m(256, 128);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 256; ++x) m.set(x, y, Rgb(0.5f, 0.5f, 0.5f));
+  for (int i = 0; i < 8; ++i) m.set(20 + 25 * i, 30 + 5 * i, Rgb(5e4f, 5e4f, 5e4f));  // eight spots
+  PrefilterSettings s;
+  s.method = Method::kPyramid;
+  s.verify = false;
+  s.width = 256;  // 128 output rows: four bands of 32
+  // The method's own end (the exact sum reports it twice), four band asks, the driver's end
+  // of the lobe: seven calls at 1; without the band asks there would be three.
+  int at_end = 0;
+  prefilter(m, {Lobe::diffuse()}, s, [&](double f) { at_end += f >= 1.0; return true; });
+  EXPECT_EQ(at_end, 7);
+  // Refusing at the fourth (a band ask) cancels before the driver's own last check.
+  at_end = 0;
+  try {
+    prefilter(m, {Lobe::diffuse()}, s, [&](double f) { return !(f >= 1.0 && ++at_end >= 4); });
+    FAIL() << "not cancelled";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kCancelled);
+  }
+  EXPECT_EQ(at_end, 4);
+}
+
 // The accuracy check reports progress between its chunks of probes and honours a cancel there:
 // a callback that refuses once the check has begun (past 70% of the only lobe) stops it.
 TEST(Prefilter, CancelDuringTheCheck) {
