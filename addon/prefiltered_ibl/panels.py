@@ -52,6 +52,13 @@ def _readout(layout, key, value, icon="NONE"):
     row.label(text=value, icon=icon)
 
 
+def _split(layout):
+    """A panel's layout in Blender's property split (labels left, no decorators)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return layout
+
+
 def _settings(context):
     return context.world.prefiltered_ibl
 
@@ -69,15 +76,18 @@ class _Base:
     def poll(cls, context):
         return getattr(context, "world", None) is not None
 
+    def split_layout(self):
+        """The panel's layout in Blender's property split (labels left, no decorators)."""
+        layout = _split(self.layout)
+        return layout
+
 
 class PREFILTEREDIBL_PT_world(_Base, bpy.types.Panel):
     bl_idname = "PREFILTEREDIBL_PT_world"
     bl_label = "Prefiltered IBL"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         world = context.world
         settings = world.prefiltered_ibl
 
@@ -140,9 +150,7 @@ class PREFILTEREDIBL_PT_sun(_Base, bpy.types.Panel):
     bl_parent_id = "PREFILTEREDIBL_PT_world"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         world = context.world
         settings = world.prefiltered_ibl
         layout.prop(settings, "force_sun")
@@ -189,9 +197,7 @@ class PREFILTEREDIBL_PT_maps(_Base, bpy.types.Panel):
     bl_parent_id = "PREFILTEREDIBL_PT_world"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         settings = _settings(context)
         layout.prop(settings, "include_scene_lobes")
         layout.prop(settings, "extra_roughness")
@@ -231,9 +237,7 @@ class PREFILTEREDIBL_PT_scene(_Base, bpy.types.Panel):
     bl_parent_id = "PREFILTEREDIBL_PT_world"
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         settings = _settings(context)
         col = layout.column()
         col.prop(settings, "exposure")

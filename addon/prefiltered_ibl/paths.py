@@ -81,44 +81,43 @@ def _same_bytes(path, data):
         return False
 
 
-def write_if_changed(path, data):
-    """Write bytes to path unless it already holds them: a unique temporary name beside it,
-    then an atomic rename (a reader never sees half a file). Returns path."""
-    if _same_bytes(path, data):
-        return path
+def _replace_atomically(dest, fill):
+    """fill(temporary path) writes the bytes; the temporary (a unique name beside dest) then
+    replaces dest in one rename, so a reader never sees half a file; removed on any failure."""
     import tempfile
-    folder = os.path.dirname(path)
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def copy_into(source, folder, name):
-    """folder/name holding the bytes of `source`, copied through a temporary name; kept when it
-    already has the same bytes. A copy, not a hard link: an editor that rewrites the user's
-    file in place would otherwise change the copy too."""
-    import filecmp
-    import shutil
-    import tempfile
-    dest = os.path.join(folder, name)
-    if os.path.isfile(dest) and filecmp.cmp(source, dest, shallow=False):
-        return dest
+    folder = os.path.dirname(dest)
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
     os.close(fd)
     try:
-        shutil.copyfile(source, tmp)
+        fill(tmp)
         os.replace(tmp, dest)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
     return dest
+
+
+def write_if_changed(path, data):
+    """Write bytes to path unless it already holds them (through _replace_atomically).
+    Returns path."""
+    if _same_bytes(path, data):
+        return path
+
+    def fill(tmp):
+        with open(tmp, "wb") as f:
+            f.write(data)
+    return _replace_atomically(path, fill)
+
+
+def copy_into(source, folder, name):
+    """folder/name holding the bytes of `source` (through _replace_atomically); kept when it
+    already has the same bytes. A copy, not a hard link: an editor that rewrites the user's
+    file in place would otherwise change the copy too."""
+    import filecmp
+    import shutil
+    dest = os.path.join(folder, name)
+    if os.path.isfile(dest) and filecmp.cmp(source, dest, shallow=False):
+        return dest
+    return _replace_atomically(dest, lambda tmp: shutil.copyfile(source, tmp))

@@ -7,7 +7,6 @@ renamed, so a cancelled or failed run leaves no half-written map.
 """
 import json
 import os
-import tempfile
 
 from . import lobes as lobes_mod
 from . import manifest as manifest_mod
@@ -174,12 +173,8 @@ def copy_source(source_path, folder):
 
 
 def _write_json_atomic(path, data):
-    folder = os.path.dirname(path)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=folder)
-    with os.fdopen(fd, "w") as f:
-        json.dump(data, f, indent=2)
-        f.write("\n")
-    os.replace(tmp, path)
+    from . import paths
+    paths.write_if_changed(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
 
 
 def prefilter(lib, source_path, folder, lobes, tolerance=0.005, progress=None, verify=True):
