@@ -8,3 +8,7 @@ add_executable(ibl_bench_render render_bench.cpp)
 target_link_libraries(ibl_bench_render PRIVATE ibl_core)
 add_executable(ibl_bench_stability stability_bench.cpp)
 target_link_libraries(ibl_bench_stability PRIVATE ibl_core_internal)
+# The real error of the prefilter's maps against the stated one (dense probes).
+add_executable(ibl_bench_accuracy accuracy_audit.cpp)
+target_link_libraries(ibl_bench_accuracy PRIVATE ibl_core_internal TBB::tbb)
+target_include_directories(ibl_bench_accuracy PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)

@@ -101,9 +101,10 @@ void run_prefilter(PrefilterArgs& a) {
     }
     total_seconds += r.seconds;
     if (r.verified) {
-      std::printf("%-12s %4dx%-4d %-8s %.2f ms  error mean %.3f%% max %.3f%% of peak (expected <= %.3f%%)\n",
+      std::printf("%-12s %4dx%-4d %-8s %.2f ms  error mean %.3f%% max %.3f%% of peak, worst at %s of %d probes (expected <= %.3f%%)\n",
                   m.lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),
-                  r.seconds * 1e3, 100 * r.measured_mean, 100 * r.measured_max, 100 * r.expected_error);
+                  r.seconds * 1e3, 100 * r.measured_mean, 100 * r.measured_max,
+                  r.worst_site.empty() ? "?" : r.worst_site.c_str(), r.probes, 100 * r.expected_error);
     } else {
       std::printf("%-12s %4dx%-4d %-8s %.2f ms  (expected error <= %.3f%% of peak)\n",
                   m.lobe.name().c_str(), r.width, r.height, ibl::method_name(r.method),

@@ -32,7 +32,11 @@ struct PrefilterSettings {
   int width = 0;             // output width (height = width / 2); 0 = chosen from tolerance
   int max_width = 4096;      // never larger than this when chosen automatically
   int source_level = -1;     // pyramid: level of the spot-free map to sum (-1 = from the lobe)
-  int max_spots = 2048;      // bright texels summed at full resolution (pyramid, sh)
+  // Bright texels split off and summed exactly (pyramid, sh). -1: one in 256 of the source's
+  // texels (2048 on a 1024x512 map), a fixed share of the sphere, so the same lamps are split
+  // off at every resolution (a fixed count split off a quarter of them at 2048x1024, and the
+  // rest, blurred by a coarse level, erred by 1% of the peak on studio.exr).
+  int max_spots = -1;
   double spot_ratio = 16.0;  // a spot is this many times brighter than the mean luminance
   int sh_bands = 0;          // sh: highest band L (0 = from the lobe and the tolerance)
   int sh_window = 0;         // sh: 0 none, 1 Hanning, 2 Lanczos (sh.h ShWindow) against ringing
@@ -40,8 +44,10 @@ struct PrefilterSettings {
   bool filtered_importance = false; // sampled: lobe-only Krivanek & Colbert 2008 filtered lookups
   std::uint32_t seed = 1;
   double neglect = 1e-5;     // exact-sum support truncation (exact.h)
-  // The accuracy check against the exact sum at probe directions (random and around the
-  // brightest spots). Off: no measured numbers, only the expected error.
+  // The accuracy check against the exact sum at probe directions: a uniform set and sets
+  // where errors concentrate (around the brightest texels, at the output's largest
+  // curvature, at the poles and on the seam). Off: no measured numbers, only the expected
+  // error.
   bool verify = true;
   int probes = 256;
 };
@@ -62,6 +68,10 @@ struct AccuracyReport {
   int probes = 0;
   double measured_mean = 0;     // mean |luminance error| / peak at the probes
   double measured_max = 0;      // max |luminance error| / peak at the probes
+  // Where the largest error was found: the probe's part of the set ("uniform", "spot",
+  // "curvature", "pole", "seam"; see the check in prefilter.cpp) and its direction.
+  std::string worst_site;
+  Vec3 worst_direction{0, 0, 0};
   double seconds = 0;           // time to make the map (without the check)
   double verify_seconds = 0;
 };

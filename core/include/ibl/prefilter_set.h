@@ -17,7 +17,8 @@
 //   source: {path, hash_fnv1a64, width, height}; convention; units; lobes (their formulas);
 //   tolerance; method_requested; maps: [{file, lobe, kind, exponent (phong only), width,
 //   height, method, detail, reason?, source_width, spots?, samples?, sh_bands?,
-//   peak_luminance, expected_max_error, measured? {probes, mean_error, max_error, seconds},
+//   peak_luminance, expected_max_error, measured? {probes, mean_error, max_error, seconds,
+//   worst_at?, worst_direction?},
 //   seconds}]; seconds (the sum over the maps, without the accuracy check).
 #pragma once
 
@@ -96,6 +97,8 @@ struct ManifestMap {
   int samples = 0;
   int sh_bands = 0;
   double verify_seconds = 0;
+  std::string worst_site;  // measured.worst_at, when written
+  Vec3 worst_direction{0, 0, 0};
 
   // The AccuracyReport the entry was written from.
   AccuracyReport report() const;

@@ -12,6 +12,7 @@
 #include "ibl/error.h"
 #include "prefilter/exact.h"
 #include "sphere/frame.h"
+#include "prefilter/probe_set.h"
 #include "prefilter/pyramid.h"
 #include "sphere/rng.h"
 #include "prefilter/sampled.h"
@@ -99,40 +100,6 @@ double peak_luminance(const EnvMap& m) {
   return peak;
 }
 
-// Probe directions: half uniform on the sphere, half around the brightest output texels
-// (where bright spots make the read-back error largest), within two lobe radii.
-std::vector<Vec3> probe_directions(const EnvMap& out, const Lobe& lobe, int count, std::uint32_t seed) {
-  std::vector<Vec3> dirs;
-  Pcg32 rng(seed, 0x5bd1e995u);
-  const int random_count = count - count / 2;
-  for (int i = 0; i < random_count; ++i) {
-    dirs.push_back(sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())));
-  }
-  struct Hot { double lum; int x, y; };
-  std::vector<Hot> hot;
-  for (int y = 0; y < out.height(); ++y)
-    for (int x = 0; x < out.width(); ++x) hot.push_back({luminance(out.at(x, y)), x, y});
-  const std::size_t keep = std::min<std::size_t>(hot.size(), 64);
-  std::partial_sort(hot.begin(), hot.begin() + static_cast<std::ptrdiff_t>(keep), hot.end(),
-                    [](const Hot& a, const Hot& b) { return a.lum > b.lum; });
-  // Up to 8 centres, each at least 4 output texels from the others.
-  std::vector<Vec3> centres;
-  const double min_sep = 4.0 * kTwoPi / out.width();
-  for (std::size_t i = 0; i < keep && centres.size() < 8; ++i) {
-    const Vec3 d = out.texel_direction(hot[i].x, hot[i].y);
-    bool far = true;
-    for (const Vec3& c : centres) far = far && std::acos(std::clamp(c.dot(d), -1.0, 1.0)) > min_sep;
-    if (far) centres.push_back(d);
-  }
-  const double reach = std::max(2.0 * lobe.angular_radius(), 2.0 * kTwoPi / out.width());
-  const double omc = 1.0 - std::cos(std::min(kPi, reach));
-  for (int i = 0; !centres.empty() && i < count / 2; ++i) {
-    const Vec3& c = centres[static_cast<std::size_t>(i) % centres.size()];
-    dirs.push_back(sample_uniform_cone(c, omc, Vec2(rng.next_double(), rng.next_double())));
-  }
-  return dirs;
-}
-
 // The SH band limit for a lobe: the factors beyond it are below a quarter of the tolerance,
 // so the truncated bands can move a value by at most that fraction of the residual's
 // amplitude, itself below the peak.
@@ -172,9 +139,16 @@ struct Shared {
   int chain_lobes = 1;
 };
 
+// The number of spots to split off (PrefilterSettings::max_spots).
+int spot_cap(const EnvMap& source, int max_spots) {
+  if (max_spots >= 0) return max_spots;
+  return static_cast<int>(std::clamp<std::size_t>(source.texel_count() / 256, 1, std::size_t(1) << 30));
+}
+
 void ensure_split(Shared& s) {
   if (s.split) return;
-  s.split = std::make_unique<SpotSplit>(split_spots(s.source, s.settings.max_spots, s.settings.spot_ratio));
+  s.split = std::make_unique<SpotSplit>(
+      split_spots(s.source, spot_cap(s.source, s.settings.max_spots), s.settings.spot_ratio));
   s.residual_pyramid = build_pyramid(s.split->residual, 4);
 }
 
@@ -303,7 +277,8 @@ void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress
   AccuracyReport& rep = pm.report;
   if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
   const auto t0 = Clock::now();
-  const std::vector<Vec3> dirs = probe_directions(pm.map, pm.lobe, st.probes, st.seed);
+  const ProbeSet probes = accuracy_probes(shared.source, pm.map, pm.lobe, st.probes, st.seed);
+  const std::vector<Vec3>& dirs = probes.dirs;
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
   const LuminanceTable table(shared.source, st.neglect);
@@ -322,10 +297,16 @@ void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress
   double peak = rep.peak;
   for (double l : ref_lum) peak = std::max(peak, l);
   double sum = 0, worst = 0;
-  for (double e : err) {
-    sum += e;
-    worst = std::max(worst, e);
+  std::size_t worst_at = 0;
+  for (std::size_t i = 0; i < err.size(); ++i) {
+    sum += err[i];
+    if (err[i] > worst) {
+      worst = err[i];
+      worst_at = i;
+    }
   }
+  rep.worst_site = dirs.empty() ? "" : probe_site_name(probes.sites[worst_at]);
+  rep.worst_direction = dirs.empty() ? Vec3(0, 0, 0) : dirs[worst_at];
   rep.peak = peak;
   rep.probes = static_cast<int>(dirs.size());
   rep.measured_mean = peak > 0 ? sum / static_cast<double>(dirs.size()) / peak : 0.0;
@@ -380,6 +361,9 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   }
   if (settings.width < 0 || settings.width > 65536 || settings.max_width < 16 || settings.max_width > 65536) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: width must be 0 (auto) or in 1..65536");
+  }
+  if (settings.max_spots < -1) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter: max_spots must be -1 (auto) or >= 0");
   }
   if (settings.samples < 2 && settings.method == Method::kSampled) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: sampled needs at least 2 samples");

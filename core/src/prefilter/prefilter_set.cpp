@@ -64,6 +64,10 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file) {
                      {"mean_error", r.measured_mean},
                      {"max_error", r.measured_max},
                      {"seconds", r.verify_seconds}};
+    if (!r.worst_site.empty()) {
+      j["measured"]["worst_at"] = r.worst_site;
+      j["measured"]["worst_direction"] = {r.worst_direction.x, r.worst_direction.y, r.worst_direction.z};
+    }
   }
   j["seconds"] = r.seconds;
   return j;
@@ -337,6 +341,8 @@ AccuracyReport ManifestMap::report() const {
   r.measured_max = measured_max;
   r.seconds = seconds;
   r.verify_seconds = verify_seconds;
+  r.worst_site = worst_site;
+  r.worst_direction = worst_direction;
   return r;
 }
 
@@ -397,6 +403,15 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
       mm.measured_mean = number_field(*measured, "mean_error", path);
       mm.measured_max = number_field(*measured, "max_error", path);
       mm.verify_seconds = number_field(*measured, "seconds", path);
+      // Written since the check states where its worst probe was (older sets lack it).
+      if (measured->contains("worst_at")) mm.worst_site = string_field(*measured, "worst_at", path);
+      if (measured->contains("worst_direction")) {
+        const nlohmann::json& d = (*measured)["worst_direction"];
+        if (!d.is_array() || d.size() != 3 || !d[0].is_number() || !d[1].is_number() || !d[2].is_number()) {
+          corrupt(path, "'worst_direction' is not three numbers");
+        }
+        mm.worst_direction = Vec3(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
+      }
     }
     // Written only when the map has them.
     if (e.contains("reason")) mm.reason = string_field(e, "reason", path);

@@ -63,6 +63,70 @@ SpotSplit split_spots(const EnvMap& map, int max_spots, double ratio) {
 
 namespace {
 
+// A spot, or a cluster of spots, as a point: its direction (polar angle and world azimuth,
+// convention.h) and its power (excess radiance x solid angle, summed over the cluster).
+struct PointSpot {
+  double cos_t, sin_t, phi;
+  Rgb power;
+};
+
+// Cells of the clustering grid are at most this fraction of the lobe's angular radius. A
+// cluster stands for its spots as one point at their power-weighted mean direction, so the
+// first-order term of the kernel's Taylor expansion cancels and the error is the second-
+// order one, about (cell / radius)^2 / 12 of the cluster's contribution: 0.03% at 1/16.
+constexpr double kClusterCell = 1.0 / 16.0;
+
+// Rows of the clustering grid for `lobe` on a source of `sh` rows: the fewest rows whose
+// cells are at most kClusterCell of the lobe's radius, never more than the source's (then
+// every spot is its own point at its texel centre, which is the m = 1 texel sum exactly).
+int cluster_rows(const Lobe& lobe, int sh) {
+  const double cell = kClusterCell * lobe.angular_radius();
+  const int rows = static_cast<int>(std::ceil(kPi / cell));
+  return std::clamp(rows, 1, sh);
+}
+
+std::vector<PointSpot> point_spots(const std::vector<Spot>& spots, int sw, int sh, Convention c,
+                                   int rows) {
+  const int cols = rows == sh ? sw : 2 * rows;
+  struct Cell {
+    Vec3 dir{0, 0, 0};
+    double power[3] = {0, 0, 0};
+    bool used = false;
+  };
+  std::vector<Cell> cells(static_cast<std::size_t>(rows) * cols);
+  std::vector<std::size_t> order;  // cells in the order they were first used (deterministic)
+  for (const Spot& s : spots) {
+    const int cy = rows == sh ? s.y : std::min(rows - 1, static_cast<int>((s.y + 0.5) * rows / sh));
+    const int cx = rows == sh ? s.x : std::min(cols - 1, static_cast<int>((s.x + 0.5) * cols / sw));
+    const std::size_t i = static_cast<std::size_t>(cy) * cols + cx;
+    Cell& cell = cells[i];
+    if (!cell.used) order.push_back(i);
+    cell.used = true;
+    const double omega = texel_solid_angle(sw, sh, s.y);
+    const Vec3 d = texel_direction(c, sw, sh, s.x, s.y);
+    cell.dir += d * (luminance(s.excess) * omega);
+    for (int k = 0; k < 3; ++k) cell.power[k] += s.excess[k] * omega;
+  }
+  std::vector<PointSpot> out;
+  out.reserve(order.size());
+  for (std::size_t i : order) {
+    const Cell& cell = cells[i];
+    // A cell is far smaller than a hemisphere, so the weighted sum of its unit directions
+    // cannot cancel; a cell of spots with zero luminance (pure chroma) keeps its first one.
+    Vec3 d = cell.dir;
+    if (!(d.length() > 0.0)) {
+      const int cy = static_cast<int>(i / static_cast<std::size_t>(cols));
+      const int cx = static_cast<int>(i % static_cast<std::size_t>(cols));
+      d = texel_direction(c, cols, rows, cx, cy);
+    }
+    d.normalize();
+    out.push_back({d.z, std::hypot(d.x, d.y), std::atan2(d.y, d.x),
+                   Rgb(static_cast<float>(cell.power[0]), static_cast<float>(cell.power[1]),
+                       static_cast<float>(cell.power[2]))});
+  }
+  return out;
+}
+
 struct SpotGeometry {
   double theta, cos_t, sin_t, phi, omega;
 };
@@ -87,47 +151,80 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
   }
   const int wo = out.width(), ho = out.height();
   const int m = std::max(1, detail::subsamples_for(lobe, sh));
-  // The support widened by one source texel (the spot is a texel, not a point) and by one
-  // output texel (output centres are tested, not their areas).
-  const double omc = lobe.support_one_minus_cos(fraction);
-  const double theta_c = std::acos(std::clamp(1.0 - omc, -1.0, 1.0)) +
-                         std::hypot(kPi / sh, kTwoPi / sw) + std::hypot(kPi / ho, kTwoPi / wo);
-  const double t_c = std::cos(std::min(kPi, theta_c));
   const bool blender = out.convention() == Convention::kBlender;
   const double dphi_o = kTwoPi / wo;
+  const double omc = lobe.support_one_minus_cos(fraction);
+  const double support = std::acos(std::clamp(1.0 - omc, -1.0, 1.0));
+  constexpr int kBand = 32;
 
   // Parallel over output rows: each row visits every spot whose cone reaches it. Bands of
   // 32 rows, so a cancel is seen between them (a full-resolution map with hundreds of spots
   // takes seconds).
-  constexpr int kBand = 32;
-  for (int y0 = 0; y0 < ho; y0 += kBand) {
-  if (keep_going && !keep_going()) throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
-  tbb::parallel_for(y0, std::min(ho, y0 + kBand), [&](int yo) {
+  auto for_rows = [&](auto&& row) {
+    for (int y0 = 0; y0 < ho; y0 += kBand) {
+      if (keep_going && !keep_going()) throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+      tbb::parallel_for(y0, std::min(ho, y0 + kBand), row);
+    }
+  };
+  // The output columns of row (cos_o, sin_o) within the cone of cos t_c around a spot at
+  // (cos_t, sin_t, phi): calls f(x, phi_o) for each.
+  auto for_columns = [&](double cos_o, double sin_o, double cos_t, double sin_t, double phi,
+                         double t_c, auto&& f) {
+    const double half = detail::cone_half_width(cos_o, sin_o, cos_t, sin_t, t_c);
+    if (half < 0.0) return;
+    // Output column whose azimuth is the spot's, then the columns within `half` of it.
+    double s_spot = blender ? 0.5 - phi / kTwoPi : phi / kTwoPi;
+    s_spot -= std::floor(s_spot);
+    const double centre = s_spot * wo - 0.5;
+    const int reach = std::min(wo / 2 + 1, static_cast<int>(std::ceil(half / dphi_o + 0.5)));
+    const int x0 = static_cast<int>(std::floor(centre)) - reach;
+    const int count = std::min(wo, 2 * reach + 2);
+    for (int i = 0; i < count; ++i) {
+      int x = (x0 + i) % wo;
+      if (x < 0) x += wo;
+      f(x, detail::column_azimuth(blender, (x + 0.5) / wo));
+    }
+  };
+
+  if (m == 1) {
+    // The lobe spans two source texels or more, so a spot's texel weight is its centre
+    // value times its solid angle (texel_kernel.h, m = 1): the spot is a point. Spots closer
+    // together than a small fraction of the lobe are summed as one (point_spots), which
+    // keeps the cost at the number of clusters, not of texels, for wide lobes.
+    const std::vector<PointSpot> points =
+        point_spots(spots, sw, sh, out.convention(), cluster_rows(lobe, sh));
+    // The support widened by one output texel (output centres are tested, not their areas).
+    const double t_c = std::cos(std::min(kPi, support + std::hypot(kPi / ho, kTwoPi / wo)));
+    for_rows([&](int yo) {
+      const double theta_o = kPi * (yo + 0.5) / ho;
+      const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
+      for (const PointSpot& p : points) {
+        const double a = cos_o * p.cos_t, b = sin_o * p.sin_t;
+        for_columns(cos_o, sin_o, p.cos_t, p.sin_t, p.phi, t_c, [&](int x, double phi_o) {
+          const double k = lobe.kernel(a + b * std::cos(p.phi - phi_o));
+          if (k > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k));
+        });
+      }
+    });
+    return;
+  }
+  // Narrow lobes: each spot's texel is integrated by sub-samples. The support widened by one
+  // source texel (the spot is a texel, not a point) and by one output texel.
+  const double t_c = std::cos(std::min(kPi, support + std::hypot(kPi / sh, kTwoPi / sw) +
+                                                std::hypot(kPi / ho, kTwoPi / wo)));
+  for_rows([&](int yo) {
     const double theta_o = kPi * (yo + 0.5) / ho;
     const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
     for (const Spot& s : spots) {
       const SpotGeometry g = spot_geometry(s, sw, sh, out.convention());
-      const double half = detail::cone_half_width(cos_o, sin_o, g.cos_t, g.sin_t, t_c);
-      if (half < 0.0) continue;
-      // Output column whose azimuth is the spot's, then the columns within `half` of it.
-      const double s_spot = blender ? 0.5 - g.phi / kTwoPi : g.phi / kTwoPi;
-      const double centre = s_spot * wo - 0.5;
-      const int reach = std::min(wo / 2 + 1, static_cast<int>(std::ceil(half / dphi_o + 0.5)));
-      const int x0 = static_cast<int>(std::floor(centre)) - reach;
-      const int count = std::min(wo, 2 * reach + 2);
-      for (int i = 0; i < count; ++i) {
-        int x = (x0 + i) % wo;
-        if (x < 0) x += wo;
-        const double phi_o = detail::column_azimuth(blender, (x + 0.5) / wo);
+      for_columns(cos_o, sin_o, g.cos_t, g.sin_t, g.phi, t_c, [&](int x, double phi_o) {
         // The spot texel's kernel weight seen from output direction (theta_o, phi_o).
         const double k = detail::texel_weight(lobe, g.theta, kPi / sh, g.phi - phi_o, kTwoPi / sw,
                                               cos_o, sin_o, m, g.omega);
-        if (k <= 0.0) continue;
-        out.set(x, yo, out.at(x, yo) + s.excess * static_cast<float>(k));
-      }
+        if (k > 0.0) out.set(x, yo, out.at(x, yo) + s.excess * static_cast<float>(k));
+      });
     }
   });
-  }
 }
 
 }  // namespace ibl

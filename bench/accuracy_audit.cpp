@@ -1,0 +1,180 @@
+// The real error of `ibl prefilter`'s maps against the stated one, with probes far denser
+// than the accuracy check's and placed where read-back errors are largest.
+//
+//   ibl_bench_accuracy OUT.csv [--tolerance T] [--probes N] MAP...
+//
+// MAP is an image file, or synthetic:W:ELEV[:AZIM] (sky_test_map.h: a 0.5-degree sun
+// 20,000 times the sky at ELEV degrees of elevation on a W x W/2 map). For each map, every
+// lobe of the seven-level chain plus diffuse is prefiltered with the defaults (auto, the
+// given tolerance, the check on) and then read back by bilinear lookup at N uniform
+// directions plus dense sets at the poles (inside the last rows), along the seam, around the
+// 16 brightest source texels (out to three lobe radii) and, for lobes wide enough to have a
+// horizon kink (diffuse, low exponents), on the great circle 90 degrees from them. The
+// reference is the exact texel sum at each probe (exact.h). One CSV row per map and lobe:
+// stated (the manifest's max) against real max, and where the real max was found.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "ibl/error.h"
+#include "ibl/image_io.h"
+#include "ibl/prefilter.h"
+#include "prefilter/exact.h"
+#include "prefilter/probe_set.h"
+#include "sphere/frame.h"
+#include "sphere/rng.h"
+#include "sphere/sampling.h"
+#include "synthetic_sun.h"
+
+namespace {
+
+using namespace ibl;
+
+struct Probe {
+  Vec3 dir;
+  const char* where;
+};
+
+std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const Lobe& lobe, int uniform,
+                                std::uint32_t seed) {
+  std::vector<Probe> out;
+  Pcg32 rng(seed, 0x9e3779b9u);
+  for (int i = 0; i < uniform; ++i) {
+    out.push_back({sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())), "uniform"});
+  }
+  // The check's own kinds of probe (probe_set.h), sixteen times as many, another seed.
+  const ProbeSet check = accuracy_probes(src, out_map, lobe, 16 * 256, seed + 1000);
+  for (std::size_t i = 0; i < check.size(); ++i) out.push_back({check.dirs[i], probe_site_name(check.sites[i])});
+  // Poles: rings between the pole and two source rows below it, where readers differ.
+  const double cap = 2.0 * kPi / src.height();
+  for (int pole = 0; pole < 2; ++pole) {
+    for (int i = 0; i < 400; ++i) {
+      const double theta = cap * rng.next_double();
+      const double phi = kTwoPi * rng.next_double();
+      const double z = pole == 0 ? std::cos(theta) : -std::cos(theta);
+      out.push_back({Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), z), "pole"});
+    }
+  }
+  // The seam: within one output texel of it, every latitude (the convention's seam is where
+  // the image's x wraps; take it from a texel of the first column).
+  const Vec3 first = src.texel_direction(0, src.height() / 2);
+  const double seam_phi = std::atan2(first.y, first.x) + 0.5 * kTwoPi / src.width();
+  for (int i = 0; i < 400; ++i) {
+    const double z = 2.0 * rng.next_double() - 1.0;
+    const double phi = seam_phi + (rng.next_double() - 0.5) * 4.0 * kTwoPi / src.width();
+    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+    out.push_back({Vec3(s * std::cos(phi), s * std::sin(phi), z), "seam"});
+  }
+  // Around the brightest source texels, and on their lobe's horizon.
+  for (const Vec3& c : brightest_directions(src, 16, 2.0 * kPi / src.height())) {
+    const double reach = std::min(kPi, 3.0 * lobe.angular_radius());
+    for (int i = 0; i < 300; ++i) {
+      out.push_back({sample_uniform_cone(c, 1.0 - std::cos(reach), Vec2(rng.next_double(), rng.next_double())), "spot"});
+    }
+    if (lobe.exponent < 4.0) {
+      const Frame f = make_frame(c);
+      for (int i = 0; i < 300; ++i) {
+        const double phi = kTwoPi * rng.next_double();
+        const double t = 0.1 * (rng.next_double() - 0.5);  // within ~3 degrees of it
+        const double s = std::sqrt(1.0 - t * t);
+        out.push_back({f.to_world(Vec3(s * std::cos(phi), s * std::sin(phi), t)), "horizon"});
+      }
+    }
+  }
+  return out;
+}
+
+struct Row {
+  std::string map, lobe, method, where;
+  int width = 0, probes = 0, dense = 0;
+  double stated = 0, expected = 0, real = 0, seconds = 0, verify_seconds = 0, audit_seconds = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s OUT.csv [--tolerance T] [--probes N] MAP...\n", argv[0]);
+    return 2;
+  }
+  PrefilterSettings settings;
+  int uniform = 3000;
+  std::vector<std::string> maps;
+  std::vector<Lobe> lobes{Lobe::diffuse()};
+  for (double n : {2.0, 6.35, 20.2, 64.0, 203.0, 645.0, 2048.0}) lobes.push_back(Lobe::phong(n));
+  for (int i = 2; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) {
+      settings.tolerance = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--probes") && i + 1 < argc) {
+      uniform = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--method") && i + 1 < argc) {
+      settings.method = parse_method(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--width") && i + 1 < argc) {
+      settings.width = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--level") && i + 1 < argc) {
+      settings.source_level = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--max-spots") && i + 1 < argc) {
+      settings.max_spots = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--lobes") && i + 1 < argc) {
+      lobes.clear();
+      std::string list = argv[++i];
+      for (std::size_t at = 0; at <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', at), list.size());
+        const std::string item = list.substr(at, comma - at);
+        lobes.push_back(item == "diffuse" ? Lobe::diffuse() : Lobe::phong(std::atof(item.c_str())));
+        at = comma + 1;
+      }
+    } else {
+      maps.push_back(argv[i]);
+    }
+  }
+  std::FILE* csv = std::fopen(argv[1], "w");
+  if (!csv) {
+    std::fprintf(stderr, "cannot write %s\n", argv[1]);
+    return 1;
+  }
+  std::fprintf(csv, "map,source_width,lobe,method,width,probes,stated_max,expected_max,real_max,real_over_stated,worst_at,dense_probes,seconds,verify_seconds\n");
+  try {
+    for (const std::string& name : maps) {
+      const EnvMap src = name.rfind("synthetic:", 0) == 0 ? synthetic_sun_map(name) : load_envmap(name).map;
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::vector<PrefilteredMap> out = prefilter(src, lobes, settings);
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const LuminanceTable table(src, settings.neglect);
+      for (const PrefilteredMap& pm : out) {
+        const std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, 7);
+        std::vector<double> ref(probes.size()), err(probes.size());
+        tbb::parallel_for(std::size_t(0), probes.size(), [&](std::size_t i) {
+          ref[i] = convolve_exact_luminance_at(table, pm.lobe, probes[i].dir);
+          err[i] = std::fabs(luminance(pm.map.lookup(probes[i].dir)) - ref[i]);
+        });
+        double peak = pm.report.peak;
+        for (double r : ref) peak = std::max(peak, r);
+        std::size_t worst = 0;
+        for (std::size_t i = 0; i < err.size(); ++i) if (err[i] > err[worst]) worst = i;
+        const double real = peak > 0 ? err[worst] / peak : 0;
+        const AccuracyReport& r = pm.report;
+        std::fprintf(csv, "%s,%d,%s,%s,%d,%d,%.6g,%.6g,%.6g,%.4g,%s,%zu,%.4f,%.4f\n", name.c_str(),
+                     src.width(), pm.lobe.name().c_str(), method_name(r.method), r.width, r.probes,
+                     r.measured_max, r.expected_error, real, r.measured_max > 0 ? real / r.measured_max : 0.0,
+                     probes[worst].where, probes.size(), r.seconds, r.verify_seconds);
+        std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
+                    pm.lobe.name().c_str(), method_name(r.method), r.width, 100 * r.measured_max,
+                    100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");
+        std::fflush(stdout);
+      }
+      std::printf("%s: prefilter with check %.2f s\n", name.c_str(), total);
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  std::fclose(csv);
+  return 0;
+}
