@@ -392,7 +392,8 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
             maps = dict(pre["maps"])
             if lobes_mod.MIRROR in lobes:
                 maps["mirror"] = copy
-            scene_setup.build_node_group(maps, src["stages"], user, blend)
+            scene_setup.build_node_group(maps, src["stages"], user, blend,
+                                         entries=pre.get("entries"))
             scene_setup.apply_levels(world)
             for w in src["warnings"] + lamp_messages:
                 self.report({"WARNING"}, w)

@@ -168,6 +168,11 @@ def _tex_mapping_affine(stage):
     return mat_mul(a, mm), b
 
 
+def tex_mapping_affine(stage):
+    """(A, b) of an Environment Texture's texture_mapping stage: v -> A v + b (rows of A)."""
+    return _tex_mapping_affine(stage)
+
+
 def apply_stage(stage, v):
     """The vector after one stage (see the module docstring for the stage dicts)."""
     kind = stage["kind"]

@@ -756,6 +756,108 @@ def _vmath(nodes, op, loc=(0, 0)):
     return n
 
 
+def _explicit_tex_mapping(nodes, links, vector, stage, y):
+    """`vector` through an Environment Texture's texture_mapping `stage` as nodes (v -> A v + b,
+    rotation.tex_mapping_affine, axis remapping included), so the direction the texture
+    reads is known to the nodes after it; `vector` itself when there is no stage."""
+    if stage is None:
+        return vector
+    a, b = rotation.tex_mapping_affine(stage)
+    comb = nodes.new("ShaderNodeCombineXYZ")
+    comb.location = (-1150, y - 100)
+    for i, axis in enumerate("XYZ"):
+        dot = _vmath(nodes, "DOT_PRODUCT", (-1300, y - 100 - 60 * i))
+        dot.inputs[1].default_value = tuple(a[i])
+        links.new(vector, dot.inputs[0])
+        links.new(dot.outputs["Value"], comb.inputs[axis])
+    add = _vmath(nodes, "ADD", (-1000, y - 100))
+    add.inputs[1].default_value = tuple(b)
+    links.new(comb.outputs["Vector"], add.inputs[0])
+    return add.outputs["Vector"]
+
+
+def _polar(nodes, links, vector, y):
+    """(theta, h): the polar angle of `vector` from +Z and its unit horizontal part (0 at
+    the poles), the pieces _pole_safe_lookup needs."""
+    nrm = _vmath(nodes, "NORMALIZE", (-1000, y - 200))
+    links.new(vector, nrm.inputs[0])
+    sep = nodes.new("ShaderNodeSeparateXYZ")
+    sep.location = (-850, y - 200)
+    links.new(nrm.outputs["Vector"], sep.inputs[0])
+    theta = _math(nodes, "ARCCOSINE", None, None, (-700, y - 200))
+    links.new(sep.outputs["Z"], theta.inputs[0])
+    flat = _vmath(nodes, "MULTIPLY", (-850, y - 260))
+    flat.inputs[1].default_value = (1.0, 1.0, 0.0)
+    links.new(nrm.outputs["Vector"], flat.inputs[0])
+    rho = _vmath(nodes, "LENGTH", (-700, y - 260))
+    links.new(flat.outputs["Vector"], rho.inputs[0])
+    rmax = _math(nodes, "MAXIMUM", None, 1e-9, (-550, y - 260))
+    links.new(rho.outputs["Value"], rmax.inputs[0])
+    inv = _math(nodes, "DIVIDE", 1.0, None, (-400, y - 260))
+    links.new(rmax.outputs[0], inv.inputs[1])
+    h = _vmath(nodes, "SCALE", (-250, y - 260))
+    links.new(flat.outputs["Vector"], h.inputs[0])
+    links.new(inv.outputs[0], h.inputs["Scale"])
+    return theta.outputs[0], h.outputs["Vector"]
+
+
+def _pole_safe_lookup(nodes, links, theta, h, height, means, y, make_env):
+    """A map of `height` rows read as the core's EnvMap::lookup reads it (envmap.h).
+
+    Blender's Environment Texture wraps vertically: between the first row's centres and the
+    north pole it blends toward the last row (at the pole, half of each; measured in 3.4 to
+    5.0, as POV-Ray's image_map does), so an upward normal read the mean of sky and ground.
+    Here the texture is read at the polar angle clamped to the row centres,
+    theta_c = clamp(theta, pi / 2H, pi - pi / 2H), where its vertical weights stay within
+    the map, and the result is blended toward the row's mean, the value at the pole, with
+    the core's weights: b_top = clamp(2H theta / pi), b_bottom = clamp(2H (pi - theta) / pi),
+        colour = top + b_top (bottom + b_bottom (texture - bottom) - top)
+    (for H >= 2 at most one weight is below 1)."""
+    x0 = -550
+    half = math.pi / (2.0 * height)
+    lo = _math(nodes, "MAXIMUM", None, half, (x0, y))
+    links.new(theta, lo.inputs[0])
+    tc = _math(nodes, "MINIMUM", None, math.pi - half, (x0 + 100, y))
+    links.new(lo.outputs[0], tc.inputs[0])
+    sn = _math(nodes, "SINE", None, None, (x0 + 200, y))
+    links.new(tc.outputs[0], sn.inputs[0])
+    cs = _math(nodes, "COSINE", None, None, (x0 + 200, y - 40))
+    links.new(tc.outputs[0], cs.inputs[0])
+    hs = _vmath(nodes, "SCALE", (x0 + 300, y))
+    links.new(h, hs.inputs[0])
+    links.new(sn.outputs[0], hs.inputs["Scale"])
+    zc = nodes.new("ShaderNodeCombineXYZ")
+    zc.location = (x0 + 300, y - 40)
+    links.new(cs.outputs[0], zc.inputs["Z"])
+    dc = _vmath(nodes, "ADD", (x0 + 400, y))
+    links.new(hs.outputs["Vector"], dc.inputs[0])
+    links.new(zc.outputs["Vector"], dc.inputs[1])
+    texture = make_env(dc.outputs["Vector"]).outputs["Color"]
+    k = 2.0 * height / math.pi
+    b_top = _math(nodes, "MULTIPLY", None, k, (x0 + 500, y - 80), use_clamp=True)
+    links.new(theta, b_top.inputs[0])
+    b_bottom = _math(nodes, "MULTIPLY_ADD", None, -k, (x0 + 500, y - 120), use_clamp=True)
+    b_bottom.inputs[2].default_value = 2.0 * height
+    links.new(theta, b_bottom.inputs[0])
+    top, bottom = (tuple(float(c) for c in m) for m in means)
+
+    def toward(base, weight, value, dx):
+        """base + weight (value - base)"""
+        d = _vmath(nodes, "SUBTRACT", (x0 + 600 + dx, y - 60))
+        links.new(value, d.inputs[0])
+        d.inputs[1].default_value = base
+        sc = _vmath(nodes, "SCALE", (x0 + 650 + dx, y - 60))
+        links.new(d.outputs["Vector"], sc.inputs[0])
+        links.new(weight, sc.inputs["Scale"])
+        ad = _vmath(nodes, "ADD", (x0 + 700 + dx, y - 60))
+        links.new(sc.outputs["Vector"], ad.inputs[0])
+        ad.inputs[1].default_value = base
+        return ad.outputs["Vector"]
+
+    near_bottom = toward(bottom, b_bottom.outputs[0], texture, 0)
+    return toward(top, b_top.outputs[0], near_bottom, 150)
+
+
 def _group_interface(group):
     compat.clear_group_interface(group)
     s = compat.new_group_socket(group, "INPUT", "NodeSocketColor", "Albedo")
@@ -769,11 +871,13 @@ def _group_interface(group):
     compat.new_group_socket(group, "OUTPUT", "NodeSocketShader", "Shader")
 
 
-def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
+def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entries=None):
     """The "Prefiltered IBL" shader node group for one world's maps.
 
     maps: {lobe_name: absolute path} with "diffuse", any "phong_<n>" and optionally "mirror"
-    (the source map itself).
+    (the source map itself). entries: {lobe_name: manifest entry} of the prefiltered maps;
+    with an entry's height and row means, that map is read as the core reads it near the
+    poles (_pole_safe_lookup), else by a plain Environment Texture.
     Inputs Albedo, Specular, Roughness, Mix; output an Emission shader of strength 1 whose
     colour is strength * ((1 - Mix) Albedo D(N) + Mix Specular P(R)), D the diffuse map at the
     world normal, P the Phong maps at the world reflection vector, interpolated linearly in
@@ -808,21 +912,38 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
             out = n.outputs["Vector"]
         return out
 
-    def env_node(path, vector, y, label):
+    def env_node(path, vector, y, label, texture_mapping=True):
         n = nodes.new("ShaderNodeTexEnvironment")
         n.image = load_image(path, blend_path)
         n.interpolation = "Linear"
         n.projection = "EQUIRECTANGULAR"
         n.label = label
         n.location = (-700, y)
-        if tex_stage is not None:
+        if tex_stage is not None and texture_mapping:
             _set_tex_mapping(n, tex_stage)
         links.new(vector, n.inputs["Vector"])
         return n
 
+    polar_cache = {}
+
+    def lookup(path, vector, key, y, label):
+        """The colour of a prefiltered map at `vector`, pole-safe when its entry allows."""
+        e = (entries or {}).get(label) or {}
+        height = e.get("height")
+        means = (e.get("first_row_mean"), e.get("last_row_mean"))
+        if not isinstance(height, int) or height < 2 or not all(
+                isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
+            return env_node(path, vector, y, label).outputs["Color"]
+        if key not in polar_cache:  # shared by the maps read along the same vector
+            map_vec = _explicit_tex_mapping(nodes, links, vector, tex_stage, y)
+            polar_cache[key] = _polar(nodes, links, map_vec, y)
+        theta, horizontal = polar_cache[key]
+        return _pole_safe_lookup(nodes, links, theta, horizontal, height, means, y,
+                                 lambda v: env_node(path, v, y, label, texture_mapping=False))
+
     normal_vec = lookup_vector(geo.outputs["Normal"], 400)
     refl_vec = lookup_vector(coord.outputs["Reflection"], -400)
-    diffuse = env_node(maps["diffuse"], normal_vec, 500, "diffuse")
+    diffuse_color = lookup(maps["diffuse"], normal_vec, "normal", 500, "diffuse")
 
     # Phong maps on the log4(exponent) grid, mirror on top
     levels = []
@@ -850,9 +971,11 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
         links.new(n1.outputs[0], t.inputs[0])
         y = -300
         for i, (level, lobe_name, path) in enumerate(levels):
-            env = env_node(path, refl_vec, y - 250 * i, lobe_name)
+            # the mirror is the source map itself, read as Cycles reads the world
+            color = (env_node(path, refl_vec, y - 250 * i, lobe_name).outputs["Color"]
+                     if lobe_name == "mirror" else lookup(path, refl_vec, "reflection", y - 250 * i, lobe_name))
             if spec_color is None:
-                spec_color = env.outputs["Color"]
+                spec_color = color
                 continue
             prev = levels[i - 1][0]
             rise = nodes.new("ShaderNodeMapRange")
@@ -865,7 +988,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
             links.new(t.outputs[0], rise.inputs["Value"])
             # spec = spec + rise * (env - spec)
             d = _vmath(nodes, "SUBTRACT", (-200, y - 250 * i))
-            links.new(env.outputs["Color"], d.inputs[0])
+            links.new(color, d.inputs[0])
             links.new(spec_color, d.inputs[1])
             sc = _vmath(nodes, "SCALE", (-50, y - 250 * i))
             links.new(d.outputs["Vector"], sc.inputs[0])
@@ -877,7 +1000,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME):
     # colour = strength * (diff + Mix (spec - diff))
     diff = _vmath(nodes, "MULTIPLY", (200, 300))
     links.new(gin.outputs["Albedo"], diff.inputs[0])
-    links.new(diffuse.outputs["Color"], diff.inputs[1])
+    links.new(diffuse_color, diff.inputs[1])
     if spec_color is not None:
         spec = _vmath(nodes, "MULTIPLY", (200, -300))
         links.new(gin.outputs["Specular"], spec.inputs[0])

@@ -364,7 +364,10 @@ def read_map(path):
 
 
 def bilinear_lookup(px, dirs):
-    """Cycles' Linear lookup of an equirect map (Blender convention) along unit dirs (N,3)."""
+    """The core's EnvMap::lookup (core/include/ibl/envmap.h) of an equirect map (Blender
+    convention) along unit dirs (N,3): bilinear between texel centres, wrapping in longitude;
+    between the first (last) row's centres and the pole, blended toward that row's mean. (Not
+    what a plain Environment Texture does there: it wraps vertically.)"""
     h, w, _ = px.shape
     x, y, z = dirs[:, 0], dirs[:, 1], dirs[:, 2]
     u = 0.5 - np.arctan2(y, x) / (2 * np.pi)
@@ -376,10 +379,61 @@ def bilinear_lookup(px, dirs):
     tx = (fx - x0)[:, None]
     ty = (fy - y0)[:, None]
 
-    def at(ix, iy):
-        return px[np.clip(iy, 0, h - 1), np.mod(ix, w)]
-    return ((1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0))
-            + ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1)))
+    def row(iy):
+        iy = np.clip(iy, 0, h - 1)
+        return (1 - tx) * px[iy, np.mod(x0, w)] + tx * px[iy, np.mod(x0 + 1, w)]
+    out = (1 - ty) * row(y0) + ty * row(y0 + 1)
+    top, bottom = y0 < 0, y0 >= h - 1
+    b = np.clip(2 * ty - 1, 0, 1)
+    out[top] = ((1 - b) * px[0].mean(axis=0) + b * row(np.zeros_like(y0)))[top]
+    b = np.clip(2 * ty, 0, 1)
+    out[bottom] = ((1 - b) * row(np.full_like(y0, h - 1)) + b * px[h - 1].mean(axis=0))[bottom]
+    return out
+
+
+def pole_check(scene, world, label, mix, roughness, up):
+    """A plane facing the zenith (up) or the nadir, shaded by the group: its normal, and seen
+    along it, its reflection vector, is the pole, where a plain Environment Texture reads half
+    the first row and half the last. Returns the largest relative error of its pixels
+    against the core's lookup there (the row's mean), with the world unrotated."""
+    lobes, paths, scene_setup = addon("lobes", "paths", "scene_setup")
+    s = world.prefiltered_ibl
+    a = s.analysis()
+    p = s.prefilter_result()
+    group = bpy.data.node_groups[scene_setup.GROUP_NAME]
+    mat = scene_setup.make_preview_material("ibl_pole_" + label, group, albedo=(1, 1, 1),
+                                           specular=(1, 1, 1), roughness=roughness, mix=mix)
+    sign = 1.0 if up else -1.0
+    mesh = bpy.data.meshes.new("pole_plane_" + label)
+    verts = [(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0)]
+    mesh.from_pydata(verts, [], [(0, 1, 2, 3) if up else (3, 2, 1, 0)])
+    obj = bpy.data.objects.new("pole_plane_" + label, mesh)
+    scene.collection.objects.link(obj)
+    obj.data.materials.append(mat)
+    setup_render(scene, 16, 1, transparent=True)
+    scene.cycles.filter_width = 0.01
+    ortho_camera(scene, (0.0, 0.0, sign))
+    sampling = world.cycles.sampling_method
+    world.cycles.sampling_method = "NONE"
+    # the catcher and anything else in the scene would stand between camera and plane
+    others = [o for o in scene.objects if o is not obj and o.type == "MESH" and not o.hide_render]
+    for o in others:
+        o.hide_render = True
+    img = render(scene, "pole_" + label)
+    for o in others:
+        o.hide_render = False
+    world.cycles.sampling_method = sampling
+    bpy.data.objects.remove(obj, do_unlink=True)
+    mask = img["alpha"] > 0.999
+    lobe = "diffuse" if mix == 0.0 else lobes.lobe_name(lobes.lobe_for_roughness(roughness))
+    mp = read_map(paths.from_blender_path(p["maps"][lobe], bpy.data.filepath))
+    expected = a["strength"] * bilinear_lookup(mp, np.array([[0.0, 0.0, sign]]))[0]
+    got = img["rgb"][mask]
+    rel = float(np.abs(got - expected).max() / np.abs(expected).max())
+    # what a plain Environment Texture reads there: half the first row, half the last
+    wrapped = a["strength"] * 0.5 * (mp[0].mean(axis=0) + mp[-1].mean(axis=0))
+    return {"pixels": int(mask.sum()), "max_rel": rel,
+            "wrap_rel": float(np.abs(wrapped - expected).max() / np.abs(expected).max())}
 
 
 def normal_material():
@@ -656,6 +710,17 @@ def case_sun():
                           (cmp_["original"]["alpha"] > 0.999) & g["mask"])
     check("node group diffuse within 2% of Cycles lit by the original world", cmp_g[0] <= 0.02,
           value=cmp_g[0], limit=0.02, detail="block mean %.4f" % cmp_g[1])
+
+    # the poles: a floor and a ceiling shaded by the group, diffuse and Phong 64
+    for up in (True, False):
+        for mix, rough, what in ((0.0, 0.5, "diffuse"),
+                                 (1.0, addon("lobes").exponent_to_roughness(64.0), "Phong 64")):
+            label = "%s_%s" % ("zenith" if up else "nadir", what.replace(" ", ""))
+            g = pole_check(scene, world, label, mix, rough, up)
+            check("node group %s at the %s = core's lookup there" % (what, "zenith" if up else "nadir"),
+                  g["pixels"] > 100 and g["max_rel"] < 0.002, value=g["max_rel"], limit=0.002,
+                  detail="%d pixels; a plain Environment Texture would err by %.1f%%" % (
+                      g["pixels"], 100 * g["wrap_rel"]))
 
     # a rotation in the world's Mapping node (and the texture's own mapping) moves the lamp
     mp = world.node_tree.nodes["Mapping"]

@@ -74,6 +74,14 @@ struct AccuracyReport {
   Vec3 worst_direction{0, 0, 0};
   double seconds = 0;           // time to make the map (without the check)
   double verify_seconds = 0;
+  // The means of the map's first and last rows: EnvMap::lookup() blends toward them between
+  // those rows' centres and the poles. Blender's Environment Texture and POV-Ray's image_map
+  // wrap vertically instead (the value at a pole is half the first row plus half the last,
+  // measured in Blender 3.4-5.0 and POV-Ray 3.7), so a reader that is to agree with the
+  // report near the poles needs these (the addon's node group does).
+  bool has_row_means = false;
+  Rgb first_row_mean{0, 0, 0};
+  Rgb last_row_mean{0, 0, 0};
 };
 
 struct PrefilteredMap {

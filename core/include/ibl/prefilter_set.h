@@ -18,7 +18,8 @@
 //   tolerance; method_requested; maps: [{file, lobe, kind, exponent (phong only), width,
 //   height, method, detail, reason?, source_width, spots?, samples?, sh_bands?,
 //   peak_luminance, expected_max_error, measured? {probes, mean_error, max_error, seconds,
-//   worst_at?, worst_direction?},
+//   worst_at?, worst_direction?}, first_row_mean? [r,g,b], last_row_mean? [r,g,b] (the
+//   values EnvMap::lookup() blends toward at the poles),
 //   seconds}]; seconds (the sum over the maps, without the accuracy check).
 #pragma once
 
@@ -99,6 +100,9 @@ struct ManifestMap {
   double verify_seconds = 0;
   std::string worst_site;  // measured.worst_at, when written
   Vec3 worst_direction{0, 0, 0};
+  bool has_row_means = false;  // first_row_mean and last_row_mean, when written
+  Rgb first_row_mean{0, 0, 0};
+  Rgb last_row_mean{0, 0, 0};
 
   // The AccuracyReport the entry was written from.
   AccuracyReport report() const;

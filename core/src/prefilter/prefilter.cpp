@@ -100,6 +100,21 @@ double peak_luminance(const EnvMap& m) {
   return peak;
 }
 
+Rgb row_mean(const EnvMap& m, int y) {
+  double acc[3] = {0, 0, 0};
+  for (int x = 0; x < m.width(); ++x)
+    for (int k = 0; k < 3; ++k) acc[k] += m.at(x, y)[k];
+  return Rgb(static_cast<float>(acc[0] / m.width()), static_cast<float>(acc[1] / m.width()),
+             static_cast<float>(acc[2] / m.width()));
+}
+
+void set_row_means(const EnvMap& m, AccuracyReport& rep) {
+  if (m.empty()) return;
+  rep.has_row_means = true;
+  rep.first_row_mean = row_mean(m, 0);
+  rep.last_row_mean = row_mean(m, m.height() - 1);
+}
+
 // The SH band limit for a lobe: the factors beyond it are below a quarter of the tolerance,
 // so the truncated bands can move a value by at most that fraction of the residual's
 // amplitude, itself below the peak.
@@ -185,6 +200,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
     rep.source_width = src.width();
     rep.detail = "the source map itself";
     rep.seconds = since(t0);
+    set_row_means(result.map, rep);
     return result;
   }
 
@@ -263,6 +279,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   }
   rep.seconds = since(t0);
   rep.peak = peak_luminance(result.map);
+  set_row_means(result.map, rep);
   rep.expected_error = predicted_readback_error(lobe, rep.width);
   // Monte Carlo adds its noise: the largest of thousands of texel errors reaches about three
   // to four standard errors; the percentile estimate of sampled.h already leans high.
@@ -379,8 +396,8 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
     shared.chain_bands = std::max(shared.chain_bands, std::min(need, sh_band_cap(source)));
   }
   shared.chain_lobes = std::max(1, shared.chain_lobes);
-  // Auto never makes a map more than twice as wide as its source: finer texels cannot add
-  // detail the source does not hold (the read-back error is then measured and reported).
+  // Auto's first choice is never more than twice as wide as its source (finer texels add
+  // little the source does not hold); only a measured error beyond the tolerance goes on.
   const int auto_max_width = std::min(settings.max_width, std::max(64, 2 * source.width()));
 
   std::vector<PrefilteredMap> out;
@@ -408,8 +425,13 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
       verify(shared, pm, check);
       // Auto refines what the check shows is not enough: double the width while it helps,
       // and keep the finer map only if it measured lower (else the coarser one stays).
+      // The first choice stays within twice the source's width, but where the check measures
+      // more than the tolerance the doubling goes on up to max_width: a lobe narrower than a
+      // few source texels (n = 2048 on a 512-wide map, a sun 1 degree from the pole) is a
+      // smooth function on its own scale, and the read-back error falls with the output's
+      // texels whatever the source holds (issue 18: 1.9% at 1024 wide).
       while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
-             pm.report.width * 2 <= auto_max_width && lobe.kind != Lobe::Kind::kMirror) {
+             pm.report.width * 2 <= settings.max_width && lobe.kind != Lobe::Kind::kMirror) {
         const double before = pm.report.measured_max;
         PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
         finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);

@@ -69,6 +69,12 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file) {
       j["measured"]["worst_direction"] = {r.worst_direction.x, r.worst_direction.y, r.worst_direction.z};
     }
   }
+  if (r.has_row_means) {
+    const Rgb& a = r.first_row_mean;
+    const Rgb& b = r.last_row_mean;
+    j["first_row_mean"] = {a.x, a.y, a.z};
+    j["last_row_mean"] = {b.x, b.y, b.z};
+  }
   j["seconds"] = r.seconds;
   return j;
 }
@@ -101,6 +107,14 @@ int int_field(const nlohmann::json& j, const char* key, const std::string& path)
   const nlohmann::json& v = field(j, key, path);
   if (!v.is_number_integer()) corrupt(path, "'" + std::string(key) + "' is not an integer");
   return v.get<int>();
+}
+
+Rgb rgb_field(const nlohmann::json& j, const char* key, const std::string& path) {
+  const nlohmann::json& v = field(j, key, path);
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+    corrupt(path, "'" + std::string(key) + "' is not three numbers");
+  }
+  return Rgb(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
 }
 
 Lobe lobe_of(const nlohmann::json& m, const std::string& path) {
@@ -343,6 +357,9 @@ AccuracyReport ManifestMap::report() const {
   r.verify_seconds = verify_seconds;
   r.worst_site = worst_site;
   r.worst_direction = worst_direction;
+  r.has_row_means = has_row_means;
+  r.first_row_mean = first_row_mean;
+  r.last_row_mean = last_row_mean;
   return r;
 }
 
@@ -419,6 +436,11 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
     if (e.contains("spots")) mm.spots = int_field(e, "spots", path);
     if (e.contains("samples")) mm.samples = int_field(e, "samples", path);
     if (e.contains("sh_bands")) mm.sh_bands = int_field(e, "sh_bands", path);
+    if (e.contains("first_row_mean") && e.contains("last_row_mean")) {
+      mm.has_row_means = true;
+      mm.first_row_mean = rgb_field(e, "first_row_mean", path);
+      mm.last_row_mean = rgb_field(e, "last_row_mean", path);
+    }
     m.maps.push_back(std::move(mm));
   }
   return m;
