@@ -34,3 +34,11 @@ target_compile_definitions(core_data_tests PRIVATE
   IBL_BLENDER_DATA_DIR="${IBL_BLENDER_DATA_DIR}"
   IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 gtest_discover_tests(core_data_tests PROPERTIES LABELS "blender-data" DISCOVERY_TIMEOUT 60 TIMEOUT 900)
+
+# The stated error against dense independent probes on synthetic suns (issue 18): minutes of
+# brute-force sums, so a binary and label of their own, run by the Release pass only (the
+# sanitizer pass runs "unit|cli").
+add_executable(core_accuracy_tests prefilter/accuracy_synthetic_test.cpp)
+target_include_directories(core_accuracy_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(core_accuracy_tests PRIVATE ibl_core_internal GTest::gtest_main TBB::tbb)
+gtest_discover_tests(core_accuracy_tests PROPERTIES LABELS "accuracy" DISCOVERY_TIMEOUT 60 TIMEOUT 900)

@@ -49,50 +49,71 @@ double support_fraction(const EnvMap& src, double neglect) {
   return neglect * fraction;
 }
 
-Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double neglect) {
-  check_lobe_and_map(src, lobe);
-  const Vec3 r = dir.normalized();
-  const int w = src.width(), h = src.height();
-  const int m = subsamples_for(lobe, h);
-  if (m == 0) return src.lookup_nearest(r);
-  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, src.width(), src.height());
+namespace {
+
+// Visits every texel of a w x h grid inside the support cone (cos t_c) around unit r with its
+// kernel weight (texel_kernel.h, m sub-samples): f(x, y, k) for k > 0. Returns the sum of k.
+template <class F>
+double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r, double t_c, int m, F&& f) {
   const double cos_r = r.z;
   const double sin_r = std::hypot(r.x, r.y);
-  const double s_r = direction_to_image(src.convention(), r).x;
+  const double s_r = direction_to_image(c, r).x;
   const double phi_r = std::atan2(r.y, r.x);
   const double dphi = kTwoPi / w;
-  double acc[3] = {0, 0, 0};
+  const bool blender = c == Convention::kBlender;
   double weight_sum = 0;
   for (int y = 0; y < h; ++y) {
     const double theta = kPi * (y + 0.5) / h;
     const double cos_s = std::cos(theta), sin_s = std::sin(theta);
     const double half = cone_half_width(cos_s, sin_s, cos_r, sin_r, t_c);
     if (half < 0.0) continue;
-    const double omega = src.texel_solid_angle(y);
+    const double omega = texel_solid_angle(w, h, y);
     // Columns whose centre lies within half + half a texel of the axis' column.
     const double centre = s_r * w - 0.5;
     const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / dphi + 0.5)));
     const int x0 = static_cast<int>(std::floor(centre)) - reach;
     const int count = std::min(w, 2 * reach + 2);
-    double row[3] = {0, 0, 0};
     double row_weight = 0;
     for (int i = 0; i < count; ++i) {
       int x = (x0 + i) % w;
       if (x < 0) x += w;
-      const double phi = detail::column_azimuth(src.convention() == Convention::kBlender, (x + 0.5) / w);
+      const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
       const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega);
       if (k <= 0.0) continue;
-      const Rgb c = src.at(x, y);
-      for (int ch = 0; ch < 3; ++ch) row[ch] += k * c[ch];
+      f(x, y, k);
       row_weight += k;
     }
-    for (int ch = 0; ch < 3; ++ch) acc[ch] += row[ch];
     weight_sum += row_weight;
   }
+  return weight_sum;
+}
+
+}  // namespace
+
+Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double neglect) {
+  check_lobe_and_map(src, lobe);
+  const Vec3 r = dir.normalized();
+  const int m = subsamples_for(lobe, src.height());
+  if (m == 0) return src.lookup_nearest(r);
+  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, src.width(), src.height());
+  double acc[3] = {0, 0, 0};
+  const double weight_sum = visit_support(src.width(), src.height(), src.convention(), lobe, r, t_c, m,
+                                          [&](int x, int y, double k) {
+                                            const Rgb c = src.at(x, y);
+                                            for (int ch = 0; ch < 3; ++ch) acc[ch] += k * c[ch];
+                                          });
   // Normalise by the discrete weight: see the header.
   const double norm = weight_sum > 0.0 ? 1.0 / weight_sum : 0.0;
   return Rgb(static_cast<float>(acc[0] * norm), static_cast<float>(acc[1] * norm),
              static_cast<float>(acc[2] * norm));
+}
+
+double kernel_weight_sum_at(int width, int height, Convention convention, const Lobe& lobe,
+                            double fraction, const Vec3& dir) {
+  const int m = subsamples_for(lobe, height);
+  if (m == 0) return 1.0;
+  const double t_c = detail::support_cos(lobe, fraction, m, width, height);
+  return visit_support(width, height, convention, lobe, dir.normalized(), t_c, m, [](int, int, double) {});
 }
 
 LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)

@@ -31,6 +31,14 @@ double support_fraction(const EnvMap& src, double neglect = kDefaultNeglect);
 Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir,
                       double neglect = kDefaultNeglect);
 
+// The discrete kernel weight sum_i k(r . w_i) Omega_i that convolve_exact_at() divides by, for
+// a width x height grid, over the support of `fraction` (support_fraction()). The bright-spot
+// sum (spots.h) divides by it too, so spots and the rest are normalised alike: for lobes
+// narrower than two texels, the sub-sampled quadrature's sum strays from 1 by up to 1% near
+// the poles (n = 2048 on a 512-wide map, issue 18), and an unnormalised spot sum erred by that.
+double kernel_weight_sum_at(int width, int height, Convention convention, const Lobe& lobe,
+                            double fraction, const Vec3& dir);
+
 // What the accuracy check needs of a source map, computed once for all its probes: the
 // luminance of every texel (the check compares luminance, and the luminance of a sum is the
 // sum of the luminances, so one channel replaces three), each column's cos and sin of azimuth

@@ -100,19 +100,42 @@ void add_spots(ProbeSet& set, const EnvMap& source, const EnvMap& out, const Lob
   }
 }
 
-// On the great circles 90 degrees from the brightest source texels, within half an output
-// texel of them: a lobe whose kernel has a kink at t = 0 (diffuse) bends most there.
+// On the great circles 90 degrees from the brightest source texels, where a lobe whose
+// kernel has a kink at t = 0 (diffuse) bends most. Bilinear reconstruction of c max(0, t)
+// errs, at a point on the kink (t = 0), by c sum_i w_i max(0, t_i) over the four texel
+// centres around it (w_i the bilinear weights, t_i their cos to the spot: the weighted t_i sum
+// to 0 there), so of 32 candidates per probe on each circle the worst by that sum are kept.
 void add_horizon(ProbeSet& set, const EnvMap& source, const EnvMap& out, int n, Pcg32& rng) {
-  const double texel = kTwoPi / out.width();
   const std::vector<Vec3> centres = brightest_directions(source, 4, 0.25 * kPi);
-  if (centres.empty()) return;
-  for (int i = 0; i < n; ++i) {
-    const Frame f = make_frame(centres[static_cast<std::size_t>(i) % centres.size()]);
-    const double phi = kTwoPi * rng.next_double();
-    const double t = std::sin((rng.next_double() - 0.5) * texel);
-    const double r = std::sqrt(1.0 - t * t);
-    set.add(f.to_world(Vec3(r * std::cos(phi), r * std::sin(phi), t)), ProbeSite::kHorizon);
+  if (centres.empty() || n <= 0) return;
+  const int w = out.width(), h = out.height();
+  struct Candidate { double badness; Vec3 dir; };
+  std::vector<Candidate> cands;
+  const int per_centre = 32 * n / static_cast<int>(centres.size()) + 1;
+  for (const Vec3& c : centres) {
+    const Frame f = make_frame(c);
+    const double offset = rng.next_double();
+    for (int i = 0; i < per_centre; ++i) {
+      const double phi = kTwoPi * (i + offset) / per_centre;
+      const Vec3 d = f.to_world(Vec3(std::cos(phi), std::sin(phi), 0.0));
+      const Vec2 st = direction_to_image(out.convention(), d);
+      const double fx = st.x * w - 0.5, fy = st.y * h - 0.5;
+      const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
+      if (y0 < 0 || y0 + 1 >= h) continue;  // the polar caps have their own probes
+      const double ax = fx - x0, ay = fy - y0;
+      double bad = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int xx = ((x0 + (k & 1)) % w + w) % w, yy = y0 + (k >> 1);
+        const double wk = ((k & 1) ? ax : 1.0 - ax) * ((k >> 1) ? ay : 1.0 - ay);
+        bad += wk * std::max(0.0, c.dot(out.texel_direction(xx, yy)));
+      }
+      cands.push_back({bad, d});
+    }
   }
+  const std::size_t keep = std::min<std::size_t>(cands.size(), static_cast<std::size_t>(n));
+  std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(keep), cands.end(),
+                    [](const Candidate& a, const Candidate& b) { return a.badness > b.badness; });
+  for (std::size_t i = 0; i < keep; ++i) set.add(cands[i].dir, ProbeSite::kHorizon);
 }
 
 // The texels of largest |second difference| (luminance, along x with wrap and along y), each

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <numeric>
 
 #include "ibl/equirect.h"
 #include "ibl/error.h"
+#include "prefilter/exact.h"
 #include "prefilter/texel_kernel.h"
 
 namespace ibl {
@@ -194,34 +196,60 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
     const std::vector<PointSpot> points =
         point_spots(spots, sw, sh, out.convention(), cluster_rows(lobe, sh));
     // The support widened by one output texel (output centres are tested, not their areas).
+    // Divided by the exact sum's discrete kernel weight (see the narrow lobes below): it is 1
+    // to 1e-5 for wide lobes, but strays by 1% near the poles for a lobe of 2.5 texels
+    // (n = 2048 on a 512-wide map, a sun at 89 degrees: the spot sum erred by 1% of the peak).
+    // Lobes wider than 8 source texels skip it (a whole-sphere sum per output row and phase,
+    // for a weight within 1e-4 of 1 there).
+    const bool normalise = lobe.angular_radius() < 8.0 * kPi / sh;
     const double t_c = std::cos(std::min(kPi, support + std::hypot(kPi / ho, kTwoPi / wo)));
+    const int phases = wo / std::gcd(wo, sw);
     for_rows([&](int yo) {
       const double theta_o = kPi * (yo + 0.5) / ho;
       const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
+      std::vector<double> weight(static_cast<std::size_t>(phases), 0.0);
       for (const PointSpot& p : points) {
         const double a = cos_o * p.cos_t, b = sin_o * p.sin_t;
         for_columns(cos_o, sin_o, p.cos_t, p.sin_t, p.phi, t_c, [&](int x, double phi_o) {
           const double k = lobe.kernel(a + b * std::cos(p.phi - phi_o));
-          if (k > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k));
+          if (k <= 0.0) return;
+          double& wsum = weight[static_cast<std::size_t>(x % phases)];
+          if (wsum == 0.0) {
+            wsum = normalise ? kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo))
+                             : 1.0;
+          }
+          if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k / wsum));
         });
       }
     });
     return;
   }
-  // Narrow lobes: each spot's texel is integrated by sub-samples. The support widened by one
-  // source texel (the spot is a texel, not a point) and by one output texel.
+  // Narrow lobes: each spot's texel is integrated by sub-samples, and the sum is divided by
+  // the same discrete kernel weight the exact sum divides by (exact.h), which strays from 1
+  // for these lobes (by up to 1% near the poles). That weight depends on the output row and
+  // on the column's phase against the source columns: output columns p = wo / gcd(wo, sw)
+  // apart see the source grid alike, so each row computes it once per phase, when needed.
+  // The support widened by one source texel (the spot is a texel, not a point) and by one
+  // output texel.
   const double t_c = std::cos(std::min(kPi, support + std::hypot(kPi / sh, kTwoPi / sw) +
                                                 std::hypot(kPi / ho, kTwoPi / wo)));
+  const int phases = wo / std::gcd(wo, sw);
   for_rows([&](int yo) {
     const double theta_o = kPi * (yo + 0.5) / ho;
     const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
+    std::vector<double> weight(static_cast<std::size_t>(phases), 0.0);
     for (const Spot& s : spots) {
       const SpotGeometry g = spot_geometry(s, sw, sh, out.convention());
       for_columns(cos_o, sin_o, g.cos_t, g.sin_t, g.phi, t_c, [&](int x, double phi_o) {
         // The spot texel's kernel weight seen from output direction (theta_o, phi_o).
         const double k = detail::texel_weight(lobe, g.theta, kPi / sh, g.phi - phi_o, kTwoPi / sw,
                                               cos_o, sin_o, m, g.omega);
-        if (k > 0.0) out.set(x, yo, out.at(x, yo) + s.excess * static_cast<float>(k));
+        if (k <= 0.0) return;
+        double& wsum = weight[static_cast<std::size_t>(x % phases)];
+        if (wsum == 0.0) {
+          wsum = kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo));
+        }
+        if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + s.excess * static_cast<float>(k / wsum));
       });
     }
   });

@@ -25,17 +25,19 @@ inline double cone_half_width(double cos_s, double sin_s, double cos_r, double s
 }
 
 // Sub-samples per texel side for a lobe on a grid of `height` rows: 1 (texel centres) when
-// the lobe spans two texels or more; up to 16 for narrower lobes, so sub-samples are at most
-// half the lobe's radius apart (the map is piecewise constant over its texels, and centre
+// the lobe's radius spans four texels or more; up to 16 for narrower lobes, so sub-samples
+// are at most a quarter of the lobe's radius apart (the map is piecewise constant over its texels, and centre
 // sampling would miss a narrow lobe entirely); 0 when the lobe is below 1/8 texel, a delta
 // for a piecewise-constant map (its integral is the texel the axis falls in, wrong only
 // within the lobe's width of a texel edge).
 inline int subsamples_for(const Lobe& lobe, int height) {
   const double texel = kPi / height;
   const double radius = lobe.angular_radius();
-  if (radius >= 2.0 * texel) return 1;
+  // Centres alone only from 4 texels per radius: at 2.5 (n = 2048 on a 512-wide map) the
+  // centre rule erred by 1.5% of the peak next to a sun against 2 x 2 sub-samples (issue 18).
+  if (radius >= 4.0 * texel) return 1;
   if (radius < texel / 8.0) return 0;
-  return std::clamp(static_cast<int>(std::ceil(2.0 * texel / radius)), 2, 16);
+  return std::clamp(static_cast<int>(std::ceil(4.0 * texel / radius)), 2, 16);
 }
 
 // cos of the support cone for a lobe whose weight outside it is `fraction`, widened by a

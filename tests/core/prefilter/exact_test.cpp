@@ -120,7 +120,9 @@ TEST(Exact, FastPathMatchesPointwise) {
 TEST(Exact, MatchesIndependentBruteForce) {
   // A plain double loop over every texel with the kernel written out again.
   const EnvMap m = random_map(64, 32, 11);
-  const double n = 20.0;
+  // Texel centres are the whole rule for lobes of 4 texels per radius or more: n = 6 has a
+  // 29-degree radius on 5.6-degree texels (narrower lobes are sub-sampled, texel_kernel.h).
+  const double n = 6.0;
   Pcg32 rng(3);
   for (int i = 0; i < 20; ++i) {
     const Vec3 r = sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double()));
