@@ -1,6 +1,6 @@
 // The stated error must hold on every input (issue 18): synthetic suns (synthetic_sun.h, a
 // 0.5-degree disk ~20,000x the sky) at every elevation from the horizon to the pole, on the
-// seam, and on maps from 512 to 4096 wide. Each map of the default chain is read back at a
+// seam, and on maps from 512 to 2048 wide. Each map of the default chain is read back at a
 // dense set of probes placed independently of the library's check (random, around the sun
 // out to three lobe radii, at the output texel corners next to the sun where bilinear
 // reconstruction errs most, on the diffuse lobe's horizon, at both poles and on the seam)
@@ -203,7 +203,8 @@ TEST(AccuracySynthetic, SunAt60DegreesOn2048) { check_case({2048, 60.0, 60.0, {1
 TEST(AccuracySynthetic, SunAt85Degrees) { check_case({1024, 85.0, 60.0, kChain}); }
 TEST(AccuracySynthetic, SunAt89DegreesOn512) { check_case({512, 89.0, 60.0, kChain}); }
 TEST(AccuracySynthetic, SunOnTheSeam) { check_case({1024, 10.0, -1000.0, kChain}); }
-TEST(AccuracySynthetic, SunAt45DegreesOn4096) { check_case({4096, 45.0, 60.0, {1.0, 6.35, 64.0}}); }
+// 4096 wide is measured by bench/accuracy_audit.cpp, not here: its prefilter and brute-force
+// sums take over ten minutes on 2 cores.
 
 }  // namespace
 }  // namespace ibl
