@@ -255,12 +255,13 @@ void run_analyze(const AnalyzeArgs& a) {
   }
   j["seconds"] = seconds;
 
-  // Outputs: the residual first, the JSON last, so the JSON's presence means complete.
+  // Outputs: the residual, the sIBL file and the JSON, in place together or not at all.
+  OutputSet outputs(a.force);
   if (!residual_path.empty()) {
     ibl::SaveOptions save;
     save.overwrite = a.force;
     save.pixel_type = ibl::PixelType::kFloat;
-    ibl::save_envmap(residual_path, an.residual, save);
+    outputs.add_map(residual_path, an.residual, save);
   }
   if (!a.sibl.empty()) {
     const SiblSun s = sibl_of(an.sun, conv);
@@ -272,12 +273,13 @@ void run_analyze(const AnalyzeArgs& a) {
                   fs::path(a.source).stem().string().c_str(), an.sun.irradiance.x, an.sun.irradiance.y,
                   an.sun.irradiance.z, an.sun.half_angle / kDeg, s.color[0], s.color[1], s.color[2], s.multi,
                   s.u, s.v);
-    write_text_output(a.sibl, buf, a.force);
+    outputs.add_text(a.sibl, buf);
   }
-  if (!json_path.empty()) write_text_output(json_path, j.dump(2) + "\n", a.force);
+  if (!json_path.empty()) outputs.add_text(json_path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  outputs.commit();
 
   if (a.json) {
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     return;
   }
   std::printf("file:        %s (%d x %d, %s)\n", loaded.report.path.c_str(), loaded.map.width(),

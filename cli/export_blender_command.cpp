@@ -67,13 +67,15 @@ void run_export_blender(const ExportBlenderArgs& a) {
   }
   st.map_path = fs::absolute(map).string();
   const std::string text = ibl::export_blender_script(scene, st);
+  OutputSet outputs(a.force);
   if (!sky_file.empty()) {
     ibl::SaveOptions so;
     so.overwrite = a.force;
-    ibl::save_envmap(sky_file, ibl::make_sky(1024, 512), so);
-    std::printf("wrote %s (the built-in sky, 1024x512)\n", sky_file.c_str());
+    outputs.add_map(sky_file, ibl::make_sky(1024, 512), so);
   }
-  write_text_output(a.output, text, a.force);
+  outputs.add_text(a.output, text);
+  outputs.commit();
+  if (!sky_file.empty()) std::printf("wrote %s (the built-in sky, 1024x512)\n", sky_file.c_str());
   std::printf("wrote %s: %d samples, renders %s\n"
               "  blender -b --factory-startup --python-exit-code 1 --python %s\n",
               a.output.c_str(), st.samples, st.output.c_str(), a.output.c_str());

@@ -104,10 +104,12 @@ void run_export(const ExportPovArgs& a) {
   ibl::SaveOptions so;
   so.pixel_type = ibl::PixelType::kFloat;
   so.overwrite = a.force;
-  ibl::save_envmap(residual, sky, so);
-  write_text_output(pov, text, a.force);
-  write_text_output(pov_empty, text_empty, a.force);
-  write_text_output(pov_occluders, text_occluders, a.force);
+  OutputSet outputs(a.force);
+  outputs.add_map(residual, sky, so);
+  outputs.add_text(pov, text);
+  outputs.add_text(pov_empty, text_empty);
+  outputs.add_text(pov_occluders, text_occluders);
+  outputs.commit();
   for (const std::string& n : notes) std::fprintf(stderr, "ibl: warning: %s\n", n.c_str());
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s, %s, %s and %s in %.2f s\nrender: cd %s && povray -D -A +FE +W%d +H%d +Oscene.exr scene.pov\n",

@@ -61,7 +61,7 @@ void run_info(const InfoArgs& args) {
                       {"elevation_deg", elevation}};
     j["warnings"] = r.warnings;
     j["seconds"] = ms / 1000.0;
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     return;
   }
   std::printf("file:        %s\n", r.path.c_str());

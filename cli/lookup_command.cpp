@@ -1,5 +1,6 @@
 // `ibl lookup MAP --dir X,Y,Z`: where a direction lands in a map and what it reads there.
 // Used by the convention tests against Blender and POV-Ray, and handy for debugging.
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <vector>
@@ -26,7 +27,12 @@ void run_lookup(const LookupArgs& a) {
   MapSourceOptions opt = a.map;
   opt.load.convention = ibl::parse_convention(a.convention);
   const ibl::Vec3 d(a.dir[0], a.dir[1], a.dir[2]);
-  if (!(d.length() > 0.0)) throw ibl::Error(ibl::ErrorCode::kInvalidArgument, "--dir must be non-zero");
+  if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) || !(d.length() > 0.0) ||
+      !std::isfinite(d.length())) {
+    throw ibl::Error(ibl::ErrorCode::kInvalidArgument,
+                     "--dir must be three finite numbers, not all zero (got " + std::to_string(a.dir[0]) +
+                         "," + std::to_string(a.dir[1]) + "," + std::to_string(a.dir[2]) + ")");
+  }
   const ibl::LoadedMap loaded = load_map_source(a.source, opt);
   const ibl::EnvMap& m = loaded.map;
   const ibl::Vec2 st = ibl::direction_to_image(m.convention(), d);
@@ -41,7 +47,7 @@ void run_lookup(const LookupArgs& a) {
   j["texel"] = {t.x, t.y};
   j["bilinear"] = {bil.x, bil.y, bil.z};
   j["nearest"] = {near.x, near.y, near.z};
-  std::cout << j.dump(2) << "\n";
+  std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace

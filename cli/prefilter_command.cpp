@@ -59,7 +59,11 @@ std::vector<ibl::Lobe> parse_lobes(const std::string& list) {
       throw ibl::Error(ibl::ErrorCode::kInvalidArgument,
                        "--exponents: '" + item + "' is not a number or 'mirror'");
     }
-    lobes.push_back(ibl::Lobe::phong(n));
+    try {
+      lobes.push_back(ibl::Lobe::phong(n));
+    } catch (const ibl::Error& e) {
+      throw ibl::Error(e.code(), std::string("--exponents: ") + e.what());
+    }
   }
   return lobes;
 }
@@ -69,6 +73,7 @@ void run_prefilter(PrefilterArgs& a) {
   opt.load.convention = ibl::parse_convention(a.convention);
   a.settings.method = ibl::parse_method(a.method);
   a.settings.verify = !a.no_verify;
+  a.settings.max_pixels = opt.load.max_pixels;  // the same budget for the maps it writes
   const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
 
   const ibl::LoadedMap loaded = load_map_source(a.source, opt);

@@ -6,6 +6,8 @@
 #include <csignal>
 #include <cstdio>
 
+#include "ibl/error.h"
+
 namespace ibl_cli {
 
 namespace {
@@ -24,8 +26,15 @@ void install_interrupt_handler() {
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
   sigaction(SIGINT, &sa, nullptr);
+  // A polite kill (SIGTERM, as from a job scheduler or `timeout`) is a cancel as well, so the
+  // work unwinds and removes its temporaries instead of leaving them behind.
+  sigaction(SIGTERM, &sa, nullptr);
 }
 bool interrupted() { return g_interrupts.load() > 0; }
+
+void throw_if_interrupted() {
+  if (interrupted()) throw ibl::Error(ibl::ErrorCode::kCancelled, "interrupted; nothing written");
+}
 
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0),

@@ -8,10 +8,13 @@
 
 namespace ibl_cli {
 
-// Installs a SIGINT handler that asks running work to stop (the work then unwinds and
+// Installs a SIGINT (and SIGTERM) handler that asks running work to stop (the work then unwinds and
 // removes its temporary files); a second Ctrl-C exits at once.
 void install_interrupt_handler();
 bool interrupted();
+// Throws Error(kCancelled) after a Ctrl-C: for the commands' last step before their outputs go
+// in place, and for those whose work takes no progress callback.
+void throw_if_interrupted();
 
 class ProgressBar {
  public:

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "output_files.h"
+#include "ibl/limits.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
@@ -32,6 +33,8 @@ struct RenderArgs {
   std::string maps;
   bool force = false;
   bool verify = false;
+  double max_work = ibl::kDefaultMaxRenderWork;
+  std::int64_t max_pixels = ibl::kDefaultMaxPixels;
 };
 
 // OUT, OUT.exr or OUT.png all name the pair OUT.exr + OUT.png.
@@ -105,10 +108,28 @@ void run_render(const RenderArgs& a) {
   if (a.width > 0) scene.camera.width = a.width;
   if (a.height > 0) scene.camera.height = a.height;
   if (a.samples > 0) scene.render.samples = a.samples;
-  scene.validate();
+  scene.render.max_work = a.max_work;
+  scene.render.max_pixels = a.max_pixels;
+  try {
+    scene.validate();
+  } catch (const ibl::Error& e) {
+    throw ibl::Error(e.code(), "'" + a.scene + "': " + e.what());
+  }
+  // The output names are checked before any work: a bad name costs nothing.
+  if (a.output.empty() || fs::path(a.output).filename().empty() || fs::is_directory(a.output)) {
+    throw ibl::Error(ibl::ErrorCode::kInvalidArgument,
+                     "-o '" + a.output + "': needs a file name (NAME, NAME.exr or NAME.png)");
+  }
   const std::string stem = output_stem(a.output);
   const std::string exr = stem + ".exr", png = stem + ".png";
   refuse_existing({exr, png}, a.force);
+  {
+    const fs::path folder = fs::path(exr).has_parent_path() ? fs::path(exr).parent_path() : fs::path(".");
+    if (!fs::is_directory(folder)) {
+      throw ibl::Error(ibl::ErrorCode::kWriteFailed,
+                       "'" + exr + "': the folder '" + folder.string() + "' does not exist");
+    }
+  }
   const std::string map_path = ibl::resolve_scene_path(scene, scene.environment.map);
   const ibl::Lighting lighting = lighting_for(scene, a, map_path);
   if (lighting.has_sun) {
@@ -137,8 +158,10 @@ void run_render(const RenderArgs& a) {
   }
   ibl::SaveOptions so;
   so.overwrite = a.force;
-  ibl::save_envmap(exr, image, so);
-  ibl::save_png(png, result.width, result.height, result.display, a.force);
+  OutputSet outputs(a.force);
+  outputs.add_map(exr, image, so);
+  outputs.add_png(png, result.width, result.height, result.display);
+  outputs.commit();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("rendered %dx%d, %d samples/pixel, in %.2f s (lighting %.2f s); total %.2f s\n"
               "wrote %s and %s\n",
@@ -157,6 +180,13 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--width", args->width, "Override the camera's width")->check(CLI::Range(1, 16384));
   cmd->add_option("--height", args->height, "Override the camera's height")->check(CLI::Range(1, 16384));
   cmd->add_option("--samples", args->samples, "Override the sub-pixel samples")->check(CLI::Range(1, 65536));
+  cmd->add_option("--max-work", args->max_work,
+                  "Refuse a render estimated above this many sphere tests (about 1e12 an hour on 2 cores)")
+      ->default_val(args->max_work)
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-pixels", args->max_pixels, "Refuse a larger image")
+      ->default_val(args->max_pixels)
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--maps", args->maps,
                   "Folder of prefiltered maps: reused when made from the same input, else made and written there");
   cmd->add_flag("--verify", args->verify, "Measure each prefiltered map's error against the exact sum (slower)");

@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "ibl/image_io.h"
 #include "ibl/sky.h"
+#include "output_files.h"
 
 namespace ibl_cli {
 
@@ -22,7 +23,9 @@ void run_sky(const SkyArgs& a) {
   ibl::SaveOptions save;
   save.pixel_type = a.half ? ibl::PixelType::kHalf : ibl::PixelType::kFloat;
   save.overwrite = a.force;
-  ibl::save_envmap(a.output, sky, save);
+  OutputSet outputs(a.force);
+  outputs.add_map(a.output, sky, save);
+  outputs.commit();
   const ibl::SkyParams p = ibl::default_sky_params();
   std::printf("wrote %s (%d x %d, Blender convention); sun toward (%.5f, %.5f, %.5f), "
               "half-angle %.3f deg, E_sun (%.4g, %.4g, %.4g)\n",

@@ -9,6 +9,8 @@
 
 namespace ibl {
 
+class AtomicFile;
+
 struct LoadOptions {
   // NaN and Inf pixels are an error (kNonFinite) unless this is set; then they become 0
   // and are counted in LoadReport::nonfinite_count.
@@ -44,6 +46,11 @@ struct LoadedMap {
 // (kNonFinite, unless replace_nonfinite). Negative values are clamped to 0 and counted.
 LoadedMap load_envmap(const std::string& path, const LoadOptions& options = {});
 
+// The largest radiance a map may hold: 1e20 leaves float sums over a 16k map (2^27 texels
+// times 4 pi) and squared errors far from overflow, while the brightest real sun in a linear
+// HDR is below 1e10. Larger values are treated as Inf by load_envmap().
+constexpr float kMaxRadiance = 1e20f;
+
 enum class PixelType : int { kHalf = 0, kFloat = 1 };
 
 struct SaveOptions {
@@ -59,9 +66,17 @@ struct SaveOptions {
 // `path`, so a failure or a cancel never leaves a half-written file or loses an old one.
 void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options = {});
 
+// Refuses (kInvalidArgument) a name save_envmap would refuse, before any work is done.
+void check_envmap_name(const std::string& path);
+
+// The same into `file`'s temporary, without moving it in place: for outputs written as one
+// AtomicFileSet (atomic_file.h), which moves them together.
+void write_envmap(AtomicFile& file, const EnvMap& map, const SaveOptions& options = {});
+
 // Writes an 8-bit sRGB-encoded RGB picture (row-major, row 0 at the top) as .png, atomically
 // as save_envmap, never replacing an existing file unless `overwrite`.
 void save_png(const std::string& path, int width, int height,
               const std::vector<std::uint8_t>& rgb, bool overwrite = false);
+void write_png(AtomicFile& file, int width, int height, const std::vector<std::uint8_t>& rgb);
 
 }  // namespace ibl

@@ -19,7 +19,8 @@ struct Lobe {
   double exponent = 1.0;  // Phong n; 1 for diffuse; +inf for the mirror
 
   static Lobe diffuse() { return {Kind::kDiffuse, 1.0}; }
-  static Lobe phong(double n);  // throws Error(kInvalidArgument) for n < 0 or NaN
+  // Throws Error(kInvalidArgument) for n < 0, NaN, Inf or n > kMaxPhongExponent.
+  static Lobe phong(double n);
   static Lobe mirror();
 
   // k(t) as above (0 for the mirror).
@@ -32,8 +33,8 @@ struct Lobe {
   // angle sqrt(2 / (n + 2)) for large n (1 - cos ~ theta^2 / 2): sets resolutions.
   double angular_radius() const;
 
-  // "diffuse", "phong_64", "phong_6.35", "mirror": the file stem of its map (printf %g of
-  // the exponent). The addon gets it through the C ABI (ibl_lobe_name).
+  // "diffuse", "phong_64", "phong_6.35", "mirror": the file stem of its map (the shortest
+  // decimal of the exponent that reads back exactly, never in exponent notation above 1). The addon gets it through the C ABI (ibl_lobe_name).
   std::string name() const;
 };
 
@@ -55,5 +56,10 @@ double roughness_for_phong_exponent(double n);
 // Above this exponent a material is treated as a mirror (its lobe is narrower than a texel
 // of a 4096-wide map): roughness below roughness_for_phong_exponent(8192) ~ 0.0886.
 constexpr double kMirrorExponent = 8192.0;
+
+// The largest Phong exponent accepted: its lobe's radius sqrt(2/n) is 0.026 degrees, a few
+// texels of a 65536-wide map (the widest the prefilter writes); anything sharper is a mirror.
+// It also bounds the work (the SH bands and the exact sum's support follow the exponent).
+constexpr double kMaxPhongExponent = 1e7;
 
 }  // namespace ibl

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ibl/limits.h"
 #include "ibl/envmap.h"
 #include "ibl/lobe.h"
 #include "ibl/progress.h"
@@ -31,6 +32,7 @@ struct PrefilterSettings {
   double tolerance = 0.005;
   int width = 0;             // output width (height = width / 2); 0 = chosen from tolerance
   int max_width = 4096;      // never larger than this when chosen automatically
+  std::int64_t max_pixels = kDefaultMaxPixels;  // refuse a larger output map (limits.h)
   int source_level = -1;     // pyramid: level of the spot-free map to sum (-1 = from the lobe)
   // Bright texels split off and summed exactly (pyramid, sh). -1: one in 256 of the source's
   // texels (2048 on a 1024x512 map), a fixed share of the sphere, so the same lamps are split

@@ -7,9 +7,11 @@
 //    any work is done, and every file is written without replacing (save_envmap's hard link),
 //    so a file that appears meanwhile is not lost either.
 // 2. All maps are computed before any file is written (write_prefilter_set() takes finished
-//    maps), and each file is written atomically (a temporary file, then a rename or link).
-// 3. manifest.json is written last, atomically: its presence means every map it lists is
-//    complete. When replacing, the old manifest is removed before the first map is replaced,
+//    maps), and the set is written as one AtomicFileSet (atomic_file.h): every map and the
+//    manifest go to temporaries first and are moved in place only when all are complete, so a
+//    failure part-way (a full disk, an error on the sixth map) leaves what was there before.
+// 3. manifest.json goes in place last: its presence means every map it lists is complete,
+//    and it records each map file's size and content hash. When replacing, the old manifest is removed before the first map is replaced,
 //    so a failure in between never leaves a manifest describing maps it did not make (which
 //    would make reusable_maps() hand out maps of another input).
 //
@@ -23,6 +25,7 @@
 //   seconds}]; seconds (the sum over the maps, without the accuracy check).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -69,11 +72,19 @@ std::vector<std::string> write_prefilter_set(const std::string& dir,
                                              Convention convention,
                                              const PrefilterSetOptions& options = {});
 
+// A map file as written: its size and file_content_hash(), recorded in the manifest.
+struct MapFileRecord {
+  std::int64_t bytes = -1;  // -1: not known (not written)
+  std::string hash;
+};
+
 // The manifest's text (what write_prefilter_set() writes), for callers that show it.
+// `records`, if given, has one entry per map.
 std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
                                     const std::vector<std::string>& files,
                                     const PrefilterSource& source, Convention convention,
-                                    const PrefilterSetOptions& options);
+                                    const PrefilterSetOptions& options,
+                                    const std::vector<MapFileRecord>& records = {});
 
 // One map of a manifest, as read back.
 struct ManifestMap {
@@ -103,6 +114,11 @@ struct ManifestMap {
   bool has_row_means = false;  // first_row_mean and last_row_mean, when written
   Rgb first_row_mean{0, 0, 0};
   Rgb last_row_mean{0, 0, 0};
+  // file_bytes and file_hash_fnv1a64: the map file as written (file_content_hash()), so a
+  // file replaced or changed since is never handed out as this lobe's map. -1 and empty in
+  // sets written before they were recorded (then only the file's presence is checked).
+  std::int64_t file_bytes = -1;
+  std::string file_hash;
 
   // The AccuracyReport the entry was written from.
   AccuracyReport report() const;
@@ -124,7 +140,8 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir);
 
 // Which of `lobes` have a map in `dir` made from the input with this content hash: for each
 // lobe, true if the manifest's source hash equals `source_hash`, it lists that lobe (same
-// kind and exponent) and the map's file exists. A missing, unreadable or corrupt manifest
+// kind and exponent) and the map's file exists with the size and content hash the manifest
+// records. A missing, unreadable or corrupt manifest
 // means nothing can be reused (all false), never an error: the caller then makes the maps.
 // The settings a map was made with (tolerance, method) are in read_prefilter_manifest() for
 // callers that also want them to match.

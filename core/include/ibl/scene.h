@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ibl/limits.h"
 #include "ibl/shape.h"
 #include "ibl/types.h"
 
@@ -71,6 +72,10 @@ struct RenderSettings {
   double exposure = 0;         // stops, applied before the tonemap (PNG only)
   double tolerance = 0.005;    // the prefilter's accuracy target (max error / peak)
   std::uint32_t seed = 1;
+  // Refuse (Scene::validate()) a render whose estimated_work() is larger, or whose image has
+  // more pixels than max_pixels (limits.h).
+  double max_work = kDefaultMaxRenderWork;
+  std::int64_t max_pixels = kDefaultMaxPixels;
 };
 
 struct SceneObject {
@@ -94,6 +99,11 @@ struct Scene {
   bool occluded(const Ray& ray, double t_min, double t_max) const;
   // Checks indices and values; throws Error(kInvalidArgument) naming the problem.
   void validate() const;
+
+  // The render's work in sphere-test equivalents: pixels x samples x rays per sample (the
+  // primary ray, the sun's cone samples, the bounce or bent-normal rays, the floor's catcher
+  // samples) x the summed ray_cost() of the objects (each ray is tested against every one).
+  double estimated_work() const;
 };
 
 // The Phong exponents the materials of the scene's objects use (finite, mix > 0), sorted, no duplicates:

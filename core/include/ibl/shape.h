@@ -62,6 +62,8 @@ class Shape {
   }
   // Bounds of the shape (infinite for an unbounded plane).
   virtual Bounds bounds() const = 0;
+  // The cost of one ray test relative to a sphere's, for Scene::estimated_work().
+  virtual double ray_cost() const { return 1.0; }
 };
 
 // A ray-sphere test with the precise roots of occlusion.h (Haines et al. 2019).

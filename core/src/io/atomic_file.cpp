@@ -1,12 +1,14 @@
 #include "ibl/atomic_file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <random>
 #include <sstream>
 
 #include "ibl/error.h"
@@ -19,13 +21,17 @@ namespace {
 
 std::string in_quotes(const std::string& path) { return "'" + path + "'"; }
 
-// Unique per process (pid) and within it (counter): concurrent writers of one destination
-// never share a temporary.
-std::string temporary_name(const fs::path& dest) {
+std::string reason(int err) { return std::strerror(err); }
+
+// A hidden name beside `dest` that no other writer uses: the process id, a counter within the
+// process and 32 random bits, so the name cannot be guessed ahead and planted (O_EXCL would
+// refuse a planted file anyway; the random part makes that a retry, not a denial of service).
+std::string hidden_name(const fs::path& dest, const char* kind) {
   static std::atomic<unsigned> counter{0};
+  static thread_local std::mt19937 random{std::random_device{}()};
   std::ostringstream name;
-  name << "." << dest.stem().string() << ".tmp-" << ::getpid() << "-" << counter++
-       << dest.extension().string();
+  name << "." << dest.stem().string() << "." << kind << "-" << ::getpid() << "-" << counter++
+       << "-" << std::hex << random() << dest.extension().string();
   return (dest.parent_path() / name.str()).string();
 }
 
@@ -33,69 +39,184 @@ std::string temporary_name(const fs::path& dest) {
   throw Error(ErrorCode::kFileExists, in_quotes(path) + ": already exists; not replacing it (ask to overwrite)");
 }
 
+// The destination as it is, without following a final symbolic link: a dangling link counts
+// as an existing file (replacing it is the user's call, with overwrite).
+bool exists_no_follow(const std::string& path) {
+  struct stat st;
+  return ::lstat(path.c_str(), &st) == 0;
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::string destination, bool overwrite)
     : destination_(std::move(destination)), overwrite_(overwrite) {
+  if (destination_.empty()) throw Error(ErrorCode::kInvalidArgument, "an output file name is empty");
   const fs::path dest(destination_);
+  if (!dest.has_filename() || dest.filename() == "." || dest.filename() == "..") {
+    throw Error(ErrorCode::kInvalidArgument, in_quotes(destination_) + ": names a folder, not a file");
+  }
   std::error_code ec;
-  if (!overwrite_ && fs::exists(dest, ec)) refuse_existing(destination_);
+  if (fs::is_directory(dest, ec)) {
+    throw Error(ErrorCode::kWriteFailed, in_quotes(destination_) + ": is a folder; not replacing it");
+  }
+  if (!overwrite_ && exists_no_follow(destination_)) refuse_existing(destination_);
   const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
   if (!fs::is_directory(folder, ec)) {
     throw Error(ErrorCode::kWriteFailed,
                 in_quotes(destination_) + ": the folder " + in_quotes(folder.string()) + " does not exist");
   }
-  temporary_ = temporary_name(dest);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    temporary_ = hidden_name(dest, "tmp");
+    fd_ = ::open(temporary_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd_ >= 0) return;
+    if (errno != EEXIST) break;
+  }
+  const int err = errno;
+  temporary_.clear();
+  throw Error(ErrorCode::kWriteFailed, in_quotes(destination_) + ": cannot create a file in " +
+                                           in_quotes(folder.string()) + " (" + reason(err) + ")");
 }
 
 AtomicFile::~AtomicFile() {
-  if (committed_) return;
-  std::error_code ignore;
-  fs::remove(temporary_, ignore);
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_ && !temporary_.empty()) ::unlink(temporary_.c_str());
 }
 
-void AtomicFile::commit() {
-  std::error_code ec;
-  std::error_code ignore;
-  auto fail = [&](const std::string& why) {
-    fs::remove(temporary_, ignore);
-    throw Error(ErrorCode::kWriteFailed, in_quotes(destination_) + ": cannot move the finished file in place (" + why + ")");
+void AtomicFile::fail(const std::string& what) const {
+  throw Error(ErrorCode::kWriteFailed, in_quotes(destination_) + ": " + what);
+}
+
+void AtomicFile::write(const void* data, std::size_t size) {
+  if (fd_ < 0) fail("written to after it was closed");
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, p, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("writing failed (" + reason(errno) + ")");
+    }
+    if (n == 0) fail("writing failed (the system wrote nothing)");
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::close_temporary() {
+  if (fd_ < 0) return;
+  const int fd = fd_;
+  fd_ = -1;
+  // fdatasync makes a late error (delayed allocation on a full disk, NFS) visible here, and
+  // the file's data durable before the rename that publishes it (the usual write-then-rename
+  // protocol: without it a crash could leave the new name pointing at an empty file).
+  if (::fdatasync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+    const int err = errno;
+    ::close(fd);
+    fail("writing failed (" + reason(err) + ")");
+  }
+  if (::close(fd) != 0 && errno != EINTR) fail("closing failed (" + reason(errno) + ")");
+}
+
+void AtomicFile::commit() { commit_into_set(false); }
+
+void AtomicFile::commit_into_set(bool backup) {
+  if (committed_) return;
+  auto discard = [&] {
+    ::unlink(temporary_.c_str());
+    temporary_.clear();
+  };
+  try {
+    close_temporary();
+  } catch (...) {
+    discard();
+    throw;
+  }
+  auto fail_move = [&](const std::string& why) {
+    discard();
+    fail("cannot move the finished file in place (" + why + ")");
   };
   if (overwrite_) {
-    fs::rename(temporary_, destination_, ec);
-    if (ec) fail(ec.message());
+    existed_ = exists_no_follow(destination_);
+    if (backup && existed_) {
+      const std::string name = hidden_name(fs::path(destination_), "old");
+      // Without hard links there is no cheap backup; the set then cannot restore this file.
+      if (::link(destination_.c_str(), name.c_str()) == 0) backup_ = name;
+    }
+    if (::rename(temporary_.c_str(), destination_.c_str()) != 0) {
+      const int err = errno;
+      if (!backup_.empty()) ::unlink(backup_.c_str());
+      backup_.clear();
+      fail_move(reason(err));
+    }
     committed_ = true;
     return;
   }
   if (::link(temporary_.c_str(), destination_.c_str()) == 0) {
-    fs::remove(temporary_, ignore);
+    ::unlink(temporary_.c_str());
     committed_ = true;
     return;
   }
   const int err = errno;
   if (err == EEXIST) {
-    fs::remove(temporary_, ignore);
+    discard();
     refuse_existing(destination_);
   }
   // File systems without hard links (EPERM, ENOTSUP on some FUSE and FAT mounts): a checked
   // rename, which leaves a short window but never replaces a file seen to exist.
-  if (fs::exists(destination_, ignore)) {
-    fs::remove(temporary_, ignore);
+  if (exists_no_follow(destination_)) {
+    discard();
     refuse_existing(destination_);
   }
-  fs::rename(temporary_, destination_, ec);
-  if (ec) fail(std::string(std::strerror(err)) + "; " + ec.message());
+  if (::rename(temporary_.c_str(), destination_.c_str()) != 0) {
+    fail_move(reason(err) + "; " + reason(errno));
+  }
   committed_ = true;
+}
+
+AtomicFileSet::~AtomicFileSet() = default;
+
+AtomicFile& AtomicFileSet::add(const std::string& destination) { return add(destination, overwrite_); }
+
+AtomicFile& AtomicFileSet::add(const std::string& destination, bool overwrite) {
+  for (const auto& f : files_) {
+    std::error_code ec;
+    if (f->destination() == destination || fs::weakly_canonical(f->destination(), ec) ==
+                                               fs::weakly_canonical(destination, ec)) {
+      throw Error(ErrorCode::kInvalidArgument,
+                  in_quotes(destination) + ": listed twice among the outputs of one command");
+    }
+  }
+  files_.push_back(std::make_unique<AtomicFile>(destination, overwrite));
+  return *files_.back();
+}
+
+void AtomicFileSet::commit() {
+  // Every temporary is closed (and so known complete) before the first file moves in place.
+  for (const auto& f : files_) f->close_temporary();
+  std::size_t done = 0;
+  try {
+    for (; done < files_.size(); ++done) files_[done]->commit_into_set(true);
+  } catch (...) {
+    // Take back what was moved: a new file goes, a replaced one comes back from its backup.
+    for (std::size_t i = 0; i < done; ++i) {
+      AtomicFile& f = *files_[i];
+      if (!f.backup_.empty()) {
+        ::rename(f.backup_.c_str(), f.destination_.c_str());
+      } else if (!f.existed_) {
+        ::unlink(f.destination_.c_str());
+      }
+      f.backup_.clear();
+    }
+    throw;
+  }
+  for (const auto& f : files_) {
+    if (!f->backup_.empty()) ::unlink(f->backup_.c_str());
+    f->backup_.clear();
+  }
 }
 
 void write_file_atomically(const std::string& path, const std::string& bytes, bool overwrite) {
   AtomicFile file(path, overwrite);
-  {
-    std::ofstream f(file.temporary_path(), std::ios::binary | std::ios::trunc);
-    f << bytes;
-    f.flush();
-    if (!f) throw Error(ErrorCode::kWriteFailed, in_quotes(path) + ": cannot write the temporary file");
-  }
+  file.write(bytes.data(), bytes.size());
   file.commit();
 }
 

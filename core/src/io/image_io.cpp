@@ -1,5 +1,6 @@
 #include "ibl/image_io.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
@@ -18,6 +19,7 @@
 
 #include "ibl/atomic_file.h"
 #include "ibl/error.h"
+#include "fd_write_proxy.h"
 
 namespace fs = std::filesystem;
 
@@ -56,11 +58,17 @@ bool is_integer_type(const OIIO::TypeDesc& t) {
 // socket or a device such as /dev/zero would block or never end while OpenImageIO tries
 // every reader on it), can be opened and is not empty.
 void check_file(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    if (err == ENOENT || err == ENOTDIR) {
+      throw Error(ErrorCode::kFileNotFound, quoted(path) + ": no such file");
+    }
+    // A symbolic link loop (ELOOP), a name too long, a folder without permission: say which.
+    throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": cannot be opened (" + std::strerror(err) + ")");
+  }
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) {
-    throw Error(ErrorCode::kFileNotFound, quoted(path) + ": no such file");
-  }
   if (fs::is_directory(status)) {
     throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": is a directory, not an image");
   }
@@ -81,16 +89,58 @@ void check_file(const std::string& path) {
   }
 }
 
+// The formats a panorama comes in, told by their first bytes (the files' magic numbers, from
+// each format's specification), and the OpenImageIO reader for each. Only these readers are
+// ever tried: left to itself, OpenImageIO tries every reader it has on a file it does not
+// recognise, and some crawl (its DICOM reader read a megabyte of zeros at 2 MB/s).
+struct ImageFormat {
+  const char* reader;       // OpenImageIO's format name
+  const char* description;  // in messages
+};
+
+const ImageFormat* format_of_magic(const unsigned char* b, std::size_t n) {
+  static const ImageFormat kExr{"openexr", "OpenEXR"};
+  static const ImageFormat kHdr{"hdr", "Radiance HDR"};
+  static const ImageFormat kPng{"png", "PNG"};
+  static const ImageFormat kTiff{"tiff", "TIFF"};
+  static const ImageFormat kJpeg{"jpeg", "JPEG"};
+  auto starts = [&](const char* magic, std::size_t len) { return n >= len && std::memcmp(b, magic, len) == 0; };
+  if (starts("\x76\x2f\x31\x01", 4)) return &kExr;                    // OpenEXR 20000630
+  if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return &kHdr;      // Radiance header
+  if (starts("\x89PNG\r\n\x1a\n", 8)) return &kPng;
+  if (starts("II*\0", 4) || starts("MM\0*", 4) || starts("II+\0", 4) || starts("MM\0+", 4)) {
+    return &kTiff;                                                       // TIFF and BigTIFF
+  }
+  if (starts("\xff\xd8\xff", 3)) return &kJpeg;
+  return nullptr;
+}
+
 std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
+  unsigned char magic[16] = {};
+  std::size_t n = 0;
+  {
+    std::ifstream f(path, std::ios::binary);
+    f.read(reinterpret_cast<char*>(magic), sizeof magic);
+    n = static_cast<std::size_t>(f.gcount());
+  }
+  const ImageFormat* format = format_of_magic(magic, n);
+  if (!format) {
+    throw Error(ErrorCode::kNotAnImage,
+                quoted(path) + ": not a readable image (its first bytes are not those of an OpenEXR, "
+                               "Radiance HDR, PNG, TIFF or JPEG file)");
+  }
   // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
   // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
   // after dropping alpha. Ask for the colour as stored.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) {
-    throw Error(ErrorCode::kNotAnImage,
-                quoted(path) + ": not a readable image (" + oiio_error(nullptr) + ")");
+  // create() by format name makes that one reader, with no fallback to the others.
+  auto in = OIIO::ImageInput::create(format->reader);
+  OIIO::ImageSpec spec_out;
+  if (!in || !in->open(path, spec_out, config)) {
+    const std::string detail = oiio_error(in.get());
+    throw Error(ErrorCode::kNotAnImage, quoted(path) + ": not a readable image (a damaged " +
+                                            format->description + " file: " + detail + ")");
   }
   return in;
 }
@@ -217,9 +267,13 @@ void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int us
   const std::size_t n = 3 * static_cast<std::size_t>(std::int64_t{spec.width} * spec.height);
   for (std::size_t i = 0; i < n; ++i) {
     float& v = out[i];
-    if (!std::isfinite(v)) {
+    // Beyond kMaxRadiance a value is as good as Inf: the sums over a map (power, SH
+    // coefficients, squared errors) would overflow float range.
+    if (!std::isfinite(v) || v > kMaxRadiance) {
       ++nonfinite;
       v = 0.0f;
+    } else if (std::fpclassify(v) == FP_SUBNORMAL) {
+      v = 0.0f;  // below 1.2e-38: no light, and subnormal arithmetic is slow and underflows
     } else if (v < 0.0f) {
       ++negative;
       v = 0.0f;
@@ -235,13 +289,13 @@ void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int us
   if (nonfinite > 0 && !options.replace_nonfinite) {
     throw Error(ErrorCode::kNonFinite,
                 quoted(path) + ": " + std::to_string(nonfinite) +
-                    " NaN or Inf values (ask to replace them by 0 to load anyway)");
+                    " NaN, Inf or overflowing values (above 1e20; ask to replace them by 0 to load anyway)");
   }
   report.nonfinite_count = nonfinite;
   report.negative_count = negative;
   if (nonfinite > 0) {
     report.warnings.push_back(quoted(path) + ": " + std::to_string(nonfinite) +
-                              " NaN or Inf values replaced by 0");
+                              " NaN, Inf or overflowing values replaced by 0");
   }
   if (negative > 0) {
     report.warnings.push_back(quoted(path) + ": " + std::to_string(negative) +
@@ -272,41 +326,38 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
 
 namespace {
 
-// Writes `pixels` through `file` (an AtomicFile: a temporary beside the destination, then
-// moved in place without replacing unless asked).
+// Writes `pixels` into `file`'s temporary through a checked proxy (fd_write_proxy.h), so a
+// write the format's writer does not check still fails here. Does not commit.
 void write_image(AtomicFile& file, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
                  const void* pixels) {
   const std::string& path = file.destination();
   auto out = OIIO::ImageOutput::create(path);
-  if (!out) {
-    throw Error(ErrorCode::kWriteFailed,
-                quoted(path) + ": no writer for this format (" + OIIO::geterror() + ")");
-  }
+  if (!out) file.fail("no writer for this format (" + OIIO::geterror() + ")");
+  FdWriteProxy proxy(file.fd(), file.temporary_path());
   auto fail = [&](const std::string& what) {
-    std::string detail = out->geterror();
+    std::string detail = proxy.failure();
+    if (detail.empty()) detail = out->geterror();
     if (detail.empty()) detail = OIIO::geterror();
-    throw Error(ErrorCode::kWriteFailed, quoted(path) + ": " + what + " (" + detail + ")");
+    file.fail(what + " (" + detail + ")");
   };
+  if (!out->supports("ioproxy") || !out->set_ioproxy(&proxy)) fail("the writer cannot write checked");
   if (!out->open(file.temporary_path(), spec)) fail("cannot create the file");
   if (!out->write_image(type, pixels)) fail("writing pixels failed");
   if (!out->close()) fail("finishing the file failed");
+  if (!proxy.failure().empty()) fail("writing failed");
   out.reset();
-  file.commit();
+  file.close_temporary();
 }
 
 }  // namespace
 
-void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options) {
+void write_envmap(AtomicFile& file, const EnvMap& map, const SaveOptions& options) {
+  const std::string& path = file.destination();
   if (map.empty()) {
     throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": refusing to save an empty map");
   }
+  check_envmap_name(path);
   const std::string ext = lower_extension(path);
-  if (ext != ".exr" && ext != ".hdr") {
-    throw Error(ErrorCode::kInvalidArgument,
-                quoted(path) + ": unsupported output format '" + ext + "' (use .exr or .hdr)");
-  }
-  AtomicFile file(path, options.overwrite);
-
   const bool half = ext == ".exr" && options.pixel_type == PixelType::kHalf;
   const float* px = map.data();
   const std::size_t n = 3 * map.texel_count();
@@ -332,8 +383,23 @@ void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& 
   write_image(file, spec, OIIO::TypeDesc::FLOAT, px);
 }
 
-void save_png(const std::string& path, int width, int height,
-              const std::vector<std::uint8_t>& rgb, bool overwrite) {
+void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options) {
+  check_envmap_name(path);
+  AtomicFile file(path, options.overwrite);
+  write_envmap(file, map, options);
+  file.commit();
+}
+
+void check_envmap_name(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && ext != ".hdr") {
+    throw Error(ErrorCode::kInvalidArgument,
+                quoted(path) + ": unsupported output format '" + ext + "' (use .exr or .hdr)");
+  }
+}
+
+void write_png(AtomicFile& file, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  const std::string& path = file.destination();
   if (width < 1 || height < 1 ||
       rgb.size() != 3 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
     throw Error(ErrorCode::kInvalidArgument,
@@ -343,11 +409,20 @@ void save_png(const std::string& path, int width, int height,
   if (lower_extension(path) != ".png") {
     throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
   }
-  AtomicFile file(path, overwrite);
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   spec.channelnames = {"R", "G", "B"};
   spec.attribute("oiio:ColorSpace", "sRGB");
   write_image(file, spec, OIIO::TypeDesc::UINT8, rgb.data());
+}
+
+void save_png(const std::string& path, int width, int height,
+              const std::vector<std::uint8_t>& rgb, bool overwrite) {
+  if (lower_extension(path) != ".png") {
+    throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
+  }
+  AtomicFile file(path, overwrite);
+  write_png(file, width, height, rgb);
+  file.commit();
 }
 
 }  // namespace ibl

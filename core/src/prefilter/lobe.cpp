@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "ibl/error.h"
@@ -14,6 +16,14 @@ Lobe Lobe::phong(double n) {
   if (!(n >= 0.0) || std::isinf(n)) {
     throw Error(ErrorCode::kInvalidArgument,
                 "Phong exponent must be a finite number >= 0, got " + std::to_string(n));
+  }
+  if (n > kMaxPhongExponent) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "Phong exponent %g is above the limit %g: its lobe is narrower than 0.03 degrees, "
+                  "finer than any map holds (use the mirror lobe)",
+                  n, kMaxPhongExponent);
+    throw Error(ErrorCode::kInvalidArgument, buf);
   }
   return {Kind::kPhong, n};
 }
@@ -59,9 +69,16 @@ std::string Lobe::name() const {
     case Kind::kMirror: return "mirror";
     case Kind::kPhong: break;
   }
+  // The shortest decimal that reads back as the exponent, with at least as many significant
+  // digits as its integer part has, so that "%g" never switches to "1e+06" for a large
+  // exponent (1000000 and 1000001 once shared the name "phong_1e+06").
+  const int integer_digits = exponent >= 1.0 ? static_cast<int>(std::floor(std::log10(exponent))) + 1 : 1;
   char buf[64];
-  std::snprintf(buf, sizeof buf, "phong_%g", exponent);
-  return buf;
+  for (int digits = std::max(6, integer_digits); digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, exponent);
+    if (std::strtod(buf, nullptr) == exponent) break;
+  }
+  return std::string("phong_") + buf;
 }
 
 }  // namespace ibl

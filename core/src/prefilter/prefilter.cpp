@@ -379,6 +379,14 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   if (settings.width < 0 || settings.width > 65536 || settings.max_width < 16 || settings.max_width > 65536) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: width must be 0 (auto) or in 1..65536");
   }
+  if (settings.width > 0 &&
+      std::int64_t{settings.width} * (settings.width / 2) > settings.max_pixels) {
+    throw Error(ErrorCode::kTooLarge,
+                "prefilter: width " + std::to_string(settings.width) + " makes " +
+                    std::to_string(settings.width) + "x" + std::to_string(settings.width / 2) +
+                    " maps, over the limit of " + std::to_string(settings.max_pixels) +
+                    " pixels (raise it with --max-pixels)");
+  }
   if (settings.max_spots < -1) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: max_spots must be -1 (auto) or >= 0");
   }
@@ -398,7 +406,11 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   shared.chain_lobes = std::max(1, shared.chain_lobes);
   // Auto's first choice is never more than twice as wide as its source (finer texels add
   // little the source does not hold); only a measured error beyond the tolerance goes on.
-  const int auto_max_width = std::min(settings.max_width, std::max(64, 2 * source.width()));
+  // No automatic width makes a map over the pixel budget either (width x width/2 texels).
+  const int budget_width = static_cast<int>(std::min<double>(
+      65536.0, std::floor(std::sqrt(2.0 * static_cast<double>(std::max<std::int64_t>(settings.max_pixels, 512))))));
+  const int max_width = std::min(settings.max_width, budget_width);
+  const int auto_max_width = std::min(max_width, std::max(64, 2 * source.width()));
 
   std::vector<PrefilteredMap> out;
   const double total = static_cast<double>(lobes.size());
@@ -431,7 +443,7 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
       // smooth function on its own scale, and the read-back error falls with the output's
       // texels whatever the source holds (issue 18: 1.9% at 1024 wide).
       while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
-             pm.report.width * 2 <= settings.max_width && lobe.kind != Lobe::Kind::kMirror) {
+             pm.report.width * 2 <= max_width && lobe.kind != Lobe::Kind::kMirror) {
         const double before = pm.report.measured_max;
         PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
         finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);

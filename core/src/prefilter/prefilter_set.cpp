@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ibl/atomic_file.h"
+#include "ibl/content_hash.h"
 #include "ibl/error.h"
 
 namespace fs = std::filesystem;
@@ -37,14 +38,33 @@ bool same_lobe(const Lobe& a, const Lobe& b) {
 // under the name the writer gives it (so a hand-edited manifest cannot point elsewhere).
 bool entry_usable(const ManifestMap& mm, const std::string& dir, const Lobe& lobe) {
   std::error_code ec;
-  return same_lobe(mm.lobe, lobe) && fs::is_regular_file(mm.path, ec) &&
-         mm.file == fs::path(prefilter_map_path(dir, lobe)).filename().string();
+  if (!same_lobe(mm.lobe, lobe) || !fs::is_regular_file(mm.path, ec) ||
+      mm.file != fs::path(prefilter_map_path(dir, lobe)).filename().string()) {
+    return false;
+  }
+  // The file must be the one written: same size (cheap, first) and same content hash.
+  if (mm.file_bytes >= 0) {
+    const std::uintmax_t bytes = fs::file_size(mm.path, ec);
+    if (ec || bytes != static_cast<std::uintmax_t>(mm.file_bytes)) return false;
+  }
+  if (!mm.file_hash.empty()) {
+    try {
+      if (file_content_hash(mm.path) != mm.file_hash) return false;
+    } catch (const Error&) {
+      return false;
+    }
+  }
+  return true;
 }
 
-nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file) {
+nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file, const MapFileRecord& record) {
   const AccuracyReport& r = pm.report;
   nlohmann::json j;
   j["file"] = file;
+  if (record.bytes >= 0) {
+    j["file_bytes"] = record.bytes;
+    j["file_hash_fnv1a64"] = record.hash;
+  }
   j["lobe"] = pm.lobe.name();
   j["kind"] = kind_name(pm.lobe.kind);
   if (pm.lobe.kind == Lobe::Kind::kPhong) j["exponent"] = pm.lobe.exponent;
@@ -169,8 +189,9 @@ void check_prefilter_outputs(const std::string& dir, const std::vector<Lobe>& lo
 std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
                                     const std::vector<std::string>& files,
                                     const PrefilterSource& source, Convention convention,
-                                    const PrefilterSetOptions& options) {
-  if (files.size() != maps.size()) {
+                                    const PrefilterSetOptions& options,
+                                    const std::vector<MapFileRecord>& records) {
+  if (files.size() != maps.size() || (!records.empty() && records.size() != maps.size())) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter_manifest_text: one file name per map");
   }
   nlohmann::json manifest;
@@ -186,11 +207,12 @@ std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
   manifest["maps"] = nlohmann::json::array();
   double total_seconds = 0;
   for (std::size_t i = 0; i < maps.size(); ++i) {
-    manifest["maps"].push_back(map_json(maps[i], fs::path(files[i]).filename().string()));
+    manifest["maps"].push_back(map_json(maps[i], fs::path(files[i]).filename().string(),
+                                        records.empty() ? MapFileRecord{} : records[i]));
     total_seconds += maps[i].report.seconds;
   }
   manifest["seconds"] = total_seconds;
-  return manifest.dump(2) + "\n";
+  return manifest.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 namespace {
@@ -198,16 +220,32 @@ namespace {
 // Writes the maps with write[i] set (the others are already in place) and then the manifest
 // listing all of them (rules 2 and 3 of the header). `replace_manifest`: an old manifest may be
 // replaced even without options.overwrite (it describes this same input).
+// `records` holds, for the maps not written (write[i] false), what the old manifest recorded.
 std::vector<std::string> write_set(const std::string& dir, const std::vector<PrefilteredMap>& maps,
-                                   const std::vector<bool>& write, const PrefilterSource& source,
-                                   Convention convention, const PrefilterSetOptions& options,
-                                   bool replace_manifest) {
+                                   const std::vector<bool>& write, std::vector<MapFileRecord> records,
+                                   const PrefilterSource& source, Convention convention,
+                                   const PrefilterSetOptions& options, bool replace_manifest) {
   std::vector<std::string> files;
   for (const PrefilteredMap& m : maps) files.push_back(prefilter_map_path(dir, m.lobe));
-  // Made before any file is touched, so a failure here changes nothing on disk.
-  const std::string text = prefilter_manifest_text(maps, files, source, convention, options);
+  records.resize(maps.size());
+  // Rule 2: every map to its temporary first; nothing under a final name changes yet.
+  AtomicFileSet set(options.overwrite);
+  SaveOptions save;
+  save.overwrite = options.overwrite;
+  save.pixel_type = options.pixel_type;
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    if (!write[i]) continue;
+    AtomicFile& file = set.add(files[i]);
+    write_envmap(file, maps[i].map, save);
+    std::error_code ec;
+    records[i].bytes = static_cast<std::int64_t>(fs::file_size(file.temporary_path(), ec));
+    if (ec) file.fail("cannot read back the written size (" + ec.message() + ")");
+    records[i].hash = file_content_hash(file.temporary_path());
+  }
+  const std::string text = prefilter_manifest_text(maps, files, source, convention, options, records);
   const std::string manifest_path = prefilter_manifest_path(dir);
   const bool replace = options.overwrite || replace_manifest;
+  set.add(manifest_path, replace).write(text.data(), text.size());
   if (replace) {
     // Rule 3: from here until the new manifest is in place, the folder has no manifest.
     std::error_code ec;
@@ -217,13 +255,7 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
                   "cannot remove the old " + quoted(manifest_path) + ": " + ec.message());
     }
   }
-  SaveOptions save;
-  save.overwrite = options.overwrite;
-  save.pixel_type = options.pixel_type;
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    if (write[i]) save_envmap(files[i], maps[i].map, save);
-  }
-  write_file_atomically(manifest_path, text, replace);
+  set.commit();
   return files;
 }
 
@@ -253,8 +285,8 @@ std::vector<std::string> write_prefilter_set(const std::string& dir,
     lobes.push_back(m.lobe);
   }
   check_prefilter_outputs(dir, lobes, options.overwrite);
-  return write_set(dir, maps, std::vector<bool>(maps.size(), true), source, convention, options,
-                   false);
+  return write_set(dir, maps, std::vector<bool>(maps.size(), true), {}, source, convention,
+                   options, false);
 }
 
 std::size_t PrefilterFolderResult::made_count() const {
@@ -276,12 +308,14 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
   PrefilterManifest old;
   const bool matched = options.reuse && matching_manifest(dir, source.hash, settings.tolerance, &old);
   std::vector<Lobe> missing;
+  std::vector<MapFileRecord> reused_record(lobes.size());
   for (std::size_t i = 0; i < lobes.size(); ++i) {
     out.maps[i].lobe = lobes[i];
     for (const ManifestMap& mm : old.maps) {
       if (matched && entry_usable(mm, dir, lobes[i])) {
         out.reused[i] = true;
         out.maps[i].report = mm.report();
+        reused_record[i] = {mm.file_bytes, mm.file_hash};
         break;
       }
     }
@@ -296,7 +330,14 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
     for (const std::string& f : taken) {
       std::error_code ec;
       if (fs::exists(f, ec)) {
-        throw Error(ErrorCode::kFileExists, quoted(f) + " already exists; not replacing it");
+        const bool listed = matched && std::any_of(old.maps.begin(), old.maps.end(), [&](const ManifestMap& mm) {
+          return mm.path == f;
+        });
+        throw Error(ErrorCode::kFileExists,
+                    quoted(f) + (listed ? " differs from what " + quoted(prefilter_manifest_path(dir)) +
+                                              " records (changed since it was written)"
+                                        : std::string(" already exists")) +
+                        "; not replacing it");
       }
     }
   }
@@ -315,14 +356,19 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
     // input, the maps of other lobes that are still there (a later call may want them).
     std::vector<PrefilteredMap> listed = out.maps;
     std::vector<bool> write(lobes.size());
-    for (std::size_t i = 0; i < lobes.size(); ++i) write[i] = !out.reused[i];
+    std::vector<MapFileRecord> records(lobes.size());
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      write[i] = !out.reused[i];
+      records[i] = reused_record[i];
+    }
     for (const ManifestMap& mm : old.maps) {
       const bool asked = std::any_of(lobes.begin(), lobes.end(), [&](const Lobe& l) { return same_lobe(l, mm.lobe); });
       if (!matched || asked || !entry_usable(mm, dir, mm.lobe)) continue;
       listed.push_back({mm.lobe, EnvMap(), mm.report()});
       write.push_back(false);
+      records.push_back({mm.file_bytes, mm.file_hash});
     }
-    write_set(dir, listed, write, source, map.convention(), set, matched);
+    write_set(dir, listed, write, records, source, map.convention(), set, matched);
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
   } else {
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
@@ -330,7 +376,16 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
   }
   if (options.read_reused) {
     for (std::size_t i = 0; i < lobes.size(); ++i) {
-      if (out.reused[i]) out.maps[i].map = load_envmap(out.paths[i]).map;
+      if (!out.reused[i]) continue;
+      out.maps[i].map = load_envmap(out.paths[i]).map;
+      const AccuracyReport& r = out.maps[i].report;
+      if (out.maps[i].map.width() != r.width || out.maps[i].map.height() != r.height) {
+        throw Error(ErrorCode::kTruncated,
+                    ("'" + out.paths[i] + "'") + ": is " + std::to_string(out.maps[i].map.width()) + "x" +
+                        std::to_string(out.maps[i].map.height()) + " but " +
+                        quoted(prefilter_manifest_path(dir)) + " records " + std::to_string(r.width) +
+                        "x" + std::to_string(r.height));
+      }
     }
   }
   return out;
@@ -436,6 +491,12 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
     if (e.contains("spots")) mm.spots = int_field(e, "spots", path);
     if (e.contains("samples")) mm.samples = int_field(e, "samples", path);
     if (e.contains("sh_bands")) mm.sh_bands = int_field(e, "sh_bands", path);
+    if (e.contains("file_bytes")) {
+      const nlohmann::json& b = e["file_bytes"];
+      if (!b.is_number_integer() || b.get<std::int64_t>() < 0) corrupt(path, "'file_bytes' is not a size");
+      mm.file_bytes = b.get<std::int64_t>();
+      mm.file_hash = string_field(e, "file_hash_fnv1a64", path);
+    }
     if (e.contains("first_row_mean") && e.contains("last_row_mean")) {
       mm.has_row_means = true;
       mm.first_row_mean = rgb_field(e, "first_row_mean", path);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ibl/error.h"
+#include "ibl/limits.h"
 #include "ibl/occlusion.h"
 
 namespace ibl {
@@ -36,6 +37,12 @@ MandelbulbShape::MandelbulbShape(const MandelbulbParams& params) : params_(param
       !std::isfinite(params.bailout)) {
     throw Error(ErrorCode::kInvalidArgument,
                 "mandelbulb: scale, epsilon > 0, power >= 2, bailout > 1, iterations and steps >= 1");
+  }
+  if (params.iterations > kMaxMandelbulbIterations || params.max_steps > kMaxMandelbulbSteps) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "mandelbulb: iterations " + std::to_string(params.iterations) + " and max_steps " +
+                    std::to_string(params.max_steps) + " must be at most " +
+                    std::to_string(kMaxMandelbulbIterations) + " and " + std::to_string(kMaxMandelbulbSteps));
   }
   // The set lies inside |q| <= 1.2 for the usual powers; the margin keeps the estimate's
   // far-field error outside the surface.

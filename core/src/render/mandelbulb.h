@@ -37,6 +37,9 @@ class MandelbulbShape final : public Shape {
   // at a step of epsilon. hit->offset is 4 epsilon (world units), so a ray leaving the
   // surface starts outside the threshold shell.
   bool intersect(const Ray& ray, double t_min, double t_max, SurfaceHit* hit) const override;
+  // At most max_steps distance estimates of `iterations` loop bodies each (about a quarter
+  // of a sphere test per body).
+  double ray_cost() const override { return 0.25 * params_.max_steps * params_.iterations; }
   Bounds bounds() const override;
   ShapeKind kind() const override { return ShapeKind::kMandelbulb; }
   const MandelbulbParams& params() const { return params_; }

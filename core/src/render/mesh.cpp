@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "ibl/error.h"
+#include "ibl/limits.h"
 
 namespace ibl {
 
@@ -80,13 +81,22 @@ TriangleMesh load_obj(const std::string& path) {
   if (!S_ISREG(st.st_mode)) {
     throw Error(ErrorCode::kFileUnreadable, "'" + path + "': not a regular file");
   }
+  if (st.st_size > kMaxObjFileBytes) {
+    throw Error(ErrorCode::kTooLarge, "'" + path + "': " + std::to_string(st.st_size) +
+                                          " bytes, over the limit of " + std::to_string(kMaxObjFileBytes) +
+                                          " bytes for an OBJ mesh");
+  }
   std::ifstream in(path);
   if (!in) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': cannot open");
   TriangleMesh mesh;
   std::string text;
   int line = 0;
-  while (std::getline(in, text)) {
+  // Lines are read into a bounded buffer, never whole: one line of gigabytes is refused at
+  // its first kMaxObjLineBytes bytes instead of being held in memory.
+  std::vector<char> buffer(static_cast<std::size_t>(kMaxObjLineBytes) + 1);
+  while (in.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()))) {
     ++line;
+    text.assign(buffer.data());
     std::istringstream ss(text);
     std::string key;
     if (!(ss >> key) || key[0] == '#') continue;
@@ -126,6 +136,10 @@ TriangleMesh load_obj(const std::string& path) {
     }
   }
   if (in.bad()) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': read error");
+  if (!in.eof()) {
+    // getline stopped without reaching the end: the line did not fit the buffer.
+    obj_error(path, line + 1, "line longer than " + std::to_string(kMaxObjLineBytes) + " bytes");
+  }
   if (mesh.triangles.empty()) {
     throw Error(ErrorCode::kInvalidArgument, "'" + path + "': no faces");
   }
@@ -134,6 +148,10 @@ TriangleMesh load_obj(const std::string& path) {
 
 void transform_mesh(TriangleMesh* mesh, double scale, const Vec3& translate) {
   for (Vec3& p : mesh->positions) p = p * scale + translate;
+}
+
+double MeshShape::ray_cost() const {
+  return 4.0 + 2.0 * std::log2(static_cast<double>(order_.size()) + 1.0);
 }
 
 MeshShape::MeshShape(TriangleMesh mesh, MeshSource source)
@@ -157,6 +175,12 @@ MeshShape::MeshShape(TriangleMesh mesh, MeshSource source)
     const Vec3 &a = mesh_.positions[tri[0]], &b = mesh_.positions[tri[1]], &c = mesh_.positions[tri[2]];
     if (!finite(a) || !finite(b) || !finite(c)) {
       throw Error(ErrorCode::kInvalidArgument, "mesh: non-finite vertex");
+    }
+    for (const Vec3* p : {&a, &b, &c}) {
+      if (std::max({std::fabs(p->x), std::fabs(p->y), std::fabs(p->z)}) > kMaxCoordinate) {
+        throw Error(ErrorCode::kInvalidArgument,
+                    "mesh: a vertex lies beyond 1e12 from the origin (check its scale and translate)");
+      }
     }
     if ((b - a).cross(c - a).length() == 0) continue;  // degenerate: can never be hit
     tri_bounds[i].extend(a);

@@ -48,6 +48,8 @@ class MeshShape final : public Shape {
   bool occludes(const Ray& ray, double t_min, double t_max) const override;
   Bounds bounds() const override { return nodes_.empty() ? Bounds{} : nodes_[0].bounds; }
   ShapeKind kind() const override { return ShapeKind::kMesh; }
+  // A BVH descent: about two node tests per level and a few triangles at the leaf.
+  double ray_cost() const override;
 
   // As given, transformed (degenerate triangles too); normal_ids has one entry per triangle.
   const TriangleMesh& mesh() const { return mesh_; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "ibl/error.h"
 
@@ -45,9 +46,24 @@ void Scene::validate() const {
   if (c.width < 1 || c.height < 1 || c.width > 16384 || c.height > 16384) {
     bad("camera: width and height must be in [1, 16384]");
   }
+  if (std::int64_t{c.width} * c.height > render.max_pixels) {
+    bad("camera: " + std::to_string(c.width) + "x" + std::to_string(c.height) + " is " +
+        std::to_string(std::int64_t{c.width} * c.height) + " pixels, over the limit of " +
+        std::to_string(render.max_pixels) + " (raise it with --max-pixels)");
+  }
+  for (const Vec3* v : {&c.position, &c.look_at}) {
+    if (std::max({std::fabs(v->x), std::fabs(v->y), std::fabs(v->z)}) > kMaxCoordinate) {
+      bad("camera: position and look_at must lie within 1e12 of the origin");
+    }
+  }
   if (!std::isfinite(environment.rotation)) bad("environment: non-finite rotation");
-  if (!(environment.intensity >= 0) || !std::isfinite(environment.intensity)) {
-    bad("environment: intensity must be finite and >= 0");
+  if (!(environment.intensity >= 0) || !std::isfinite(environment.intensity) ||
+      environment.intensity > kMaxEnvironmentIntensity) {
+    bad("environment: intensity must be in [0, 1e12], got " + std::to_string(environment.intensity));
+  }
+  if (objects.size() > static_cast<std::size_t>(kMaxSceneObjects)) {
+    bad("objects: " + std::to_string(objects.size()) + " objects, over the limit of " +
+        std::to_string(kMaxSceneObjects) + " (merge them into a mesh)");
   }
   for (const Material& m : materials) {
     if (!finite_rgb(m.albedo) || !finite_rgb(m.specular) || m.albedo.x < 0 || m.albedo.y < 0 ||
@@ -61,6 +77,15 @@ void Scene::validate() const {
     if (!o.shape) bad("object '" + o.name + "': no shape");
     if (o.material < 0 || o.material >= static_cast<int>(materials.size())) {
       bad("object '" + o.name + "': material index out of range");
+    }
+    // Unbounded planes have infinite bounds; a bounded shape must lie within kMaxCoordinate.
+    const Bounds b = o.shape->bounds();
+    if (o.shape->kind() != ShapeKind::kPlane) {
+      for (const Vec3* v : {&b.lo, &b.hi}) {
+        if (!(std::max({std::fabs(v->x), std::fabs(v->y), std::fabs(v->z)}) <= kMaxCoordinate)) {
+          bad("object '" + o.name + "': extends beyond 1e12 from the origin");
+        }
+      }
     }
   }
   if (!std::isfinite(floor.height)) bad("floor: non-finite height");
@@ -78,6 +103,27 @@ void Scene::validate() const {
   if (!(r.specular_clamp > 0)) bad("render: specular_clamp must be > 0");
   if (!std::isfinite(r.exposure)) bad("render: non-finite exposure");
   if (!(r.tolerance > 0 && r.tolerance < 1)) bad("render: tolerance must be in (0, 1)");
+  const double work = estimated_work();
+  if (!(work <= r.max_work)) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "render: the estimated work is %.3g sphere tests (%dx%d pixels, %d samples, %zu "
+                  "objects), over the limit of %.3g (lower the size or samples, or raise the limit "
+                  "with --max-work)",
+                  work, c.width, c.height, r.samples, objects.size(), r.max_work);
+    bad(buf);
+  }
+}
+
+double Scene::estimated_work() const {
+  const RenderSettings& r = render;
+  double rays = 1.0 + r.sun_samples;
+  if (r.secondary_rays || r.bent_normals) rays += 2.0 * r.secondary_samples;
+  // The catcher's samples are shared among a pixel's sub-pixel samples (tracer.cpp).
+  if (floor.enabled) rays += static_cast<double>(floor.sun_samples + floor.env_samples) / r.samples;
+  double cost = 1.0;  // the floor plane and the environment lookup
+  for (const SceneObject& o : objects) cost += o.shape ? o.shape->ray_cost() : 1.0;
+  return static_cast<double>(camera.width) * camera.height * r.samples * rays * cost;
 }
 
 std::vector<double> scene_exponents(const Scene& scene) {

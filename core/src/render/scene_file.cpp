@@ -10,6 +10,7 @@
 
 #include "render/display.h"
 #include "ibl/error.h"
+#include "ibl/limits.h"
 #include "render/mandelbulb.h"
 #include "render/mesh.h"
 
@@ -309,6 +310,12 @@ Scene load_scene(const std::string& path) {
   if (!fs::exists(path, ec)) throw Error(ErrorCode::kFileNotFound, "'" + path + "': no such file");
   if (!fs::is_regular_file(path, ec)) {
     throw Error(ErrorCode::kFileUnreadable, "'" + path + "': not a regular file");
+  }
+  const std::uintmax_t bytes = fs::file_size(path, ec);
+  if (!ec && bytes > static_cast<std::uintmax_t>(kMaxSceneFileBytes)) {
+    throw Error(ErrorCode::kTooLarge, "'" + path + "': " + std::to_string(bytes) +
+                                          " bytes, over the limit of " + std::to_string(kMaxSceneFileBytes) +
+                                          " bytes for a scene file (put large meshes in OBJ files)");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': cannot open");

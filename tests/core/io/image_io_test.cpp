@@ -250,7 +250,7 @@ TEST(LoadCorpus, NanReplacedAndCountedWhenAsked) {
   opt.replace_nonfinite = true;
   const ibl::LoadedMap m = ibl::load_envmap(data_path("nan.exr"), opt);
   EXPECT_EQ(m.report.nonfinite_count, 5);
-  EXPECT_TRUE(has_warning(m.report, "5 NaN or Inf values replaced by 0"));
+  EXPECT_TRUE(has_warning(m.report, "5 NaN, Inf or overflowing values replaced by 0"));
   const std::set<std::vector<int>> bad = {{3, 2, 0}, {10, 5, 1}, {0, 7, 0}, {0, 7, 1}, {0, 7, 2}};
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x)
@@ -369,7 +369,8 @@ TEST(LoadPaths, DeviceIsRefusedNotReadForever) {
 
 TEST(Save, FloatExrRoundTripIsExact) {
   const fs::path dir = output_folder();
-  const ibl::EnvMap map = random_map(32, 16, 1e-30f, 1e30f);
+  // Up to kMaxRadiance, the largest value the loader accepts (above it counts as Inf).
+  const ibl::EnvMap map = random_map(32, 16, 1e-30f, 1e20f);
   const std::string path = (dir / "round.exr").string();
   ibl::save_envmap(path, map);
   const ibl::LoadedMap back = ibl::load_envmap(path);

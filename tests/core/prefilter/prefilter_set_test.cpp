@@ -154,13 +154,15 @@ TEST(PrefilterSet, RefusesBadLobeLists) {
             ErrorCode::kWriteFailed);
 }
 
-// Rule 3: replacing a set removes the old manifest before the first map, so a failure in
-// between leaves no manifest describing maps it did not make.
-TEST(PrefilterSet, FailedReplaceLeavesNoStaleManifest) {
+// Rule 2: the set is staged whole before anything moves, so a failure part-way (here the
+// second map's file cannot be replaced: a non-empty folder is in its place) leaves the old
+// set as it was, its manifest still describing its maps byte for byte.
+TEST(PrefilterSet, FailedReplaceLeavesTheOldSet) {
   const std::string dir = fresh_dir("stale");
   write_prefilter_set(dir, small_set(), sky_source(), Convention::kBlender, {});
   ASSERT_TRUE(fs::exists(prefilter_manifest_path(dir)));
-  // Make the second map's file impossible to replace: a non-empty folder in its place.
+  const std::string diffuse = prefilter_map_path(dir, Lobe::diffuse());
+  const std::string before = file_content_hash(diffuse);
   const std::string blocked = prefilter_map_path(dir, Lobe::phong(6.5));
   fs::remove(blocked);
   fs::create_directories(fs::path(blocked) / "inside");
@@ -168,7 +170,31 @@ TEST(PrefilterSet, FailedReplaceLeavesNoStaleManifest) {
   o.overwrite = true;
   EXPECT_NE(code_of([&] { write_prefilter_set(dir, small_set(), sky_source(), Convention::kBlender, o); }),
             ErrorCode::kOk);
-  EXPECT_FALSE(fs::exists(prefilter_manifest_path(dir)));
+  ASSERT_TRUE(fs::exists(prefilter_manifest_path(dir)));
+  EXPECT_EQ(file_content_hash(diffuse), before);
+  EXPECT_EQ(reusable_maps(dir, sky_source().hash, {Lobe::diffuse()}), std::vector<bool>{true});
+  // Nothing left behind: no temporaries beside the maps.
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_NE(e.path().filename().string().front(), '.') << e.path();
+  }
+}
+
+// A map file replaced since the manifest was written (here by a 1x1 black image) is not the
+// set's any more: never handed out for reuse, and not replaced without overwrite.
+TEST(PrefilterSet, ChangedMapFileIsNotReused) {
+  const std::string dir = fresh_dir("changed");
+  write_prefilter_set(dir, small_set(), sky_source(), Convention::kBlender, {});
+  ASSERT_EQ(reusable_maps(dir, sky_source().hash, {Lobe::diffuse()}), std::vector<bool>{true});
+  const std::string diffuse = prefilter_map_path(dir, Lobe::diffuse());
+  fs::remove(diffuse);
+  save_envmap(diffuse, EnvMap(1, 1));
+  EXPECT_EQ(reusable_maps(dir, sky_source().hash, {Lobe::diffuse()}), std::vector<bool>{false});
+  // Same size, other bytes: the hash tells.
+  const PrefilterManifest m = read_prefilter_manifest(dir);
+  ASSERT_GE(m.maps[0].file_bytes, 0);
+  std::string bytes(static_cast<std::size_t>(m.maps[0].file_bytes), 'x');
+  fs::remove(diffuse);
+  write_file(diffuse, bytes);
   EXPECT_EQ(reusable_maps(dir, sky_source().hash, {Lobe::diffuse()}), std::vector<bool>{false});
 }
 
