@@ -26,6 +26,7 @@
 #include "commands.h"
 #include "output_files.h"
 #include "ibl/error.h"
+#include "ibl/input_file.h"
 #include "ibl/image_io.h"
 #include "ibl/median_cut.h"
 #include "ibl/sun.h"
@@ -89,11 +90,8 @@ SiblSun sibl_of(const ibl::DiskLight& light, ibl::Convention convention) {
 // Reads SUNu and SUNv (and SUNcolor, SUNmulti if present) from the [Sun] section of an .ibl
 // file: "key = value" lines, "--" comments, sections in brackets.
 SiblSun read_sibl_sun(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) {
-    throw ibl::Error(fs::exists(path) ? ibl::ErrorCode::kFileUnreadable : ibl::ErrorCode::kFileNotFound,
-                     "cannot read '" + path + "'");
-  }
+  // A regular file of at most 1 MB (an .ibl is a few hundred bytes): never /dev/zero or a FIFO.
+  std::istringstream f(ibl::read_input_file(path, 1 << 20, "sIBL file"));
   SiblSun s;
   bool in_sun = false, have_u = false, have_v = false;
   std::string line;

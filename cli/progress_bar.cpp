@@ -18,6 +18,14 @@ void on_sigint(int) {
   if (g_interrupts.fetch_add(1) >= 1) _exit(130);
 }
 
+// SIGTERM asks for the same orderly stop, but whoever sent it (a scheduler, `timeout`) may
+// never send a second: if the work has not unwound within 10 s (blocked in a system call,
+// say), SIGALRM's default action ends the process.
+void on_sigterm(int) {
+  if (g_interrupts.fetch_add(1) >= 1) _exit(143);
+  alarm(10);
+}
+
 }  // namespace
 
 void install_interrupt_handler() {
@@ -28,7 +36,9 @@ void install_interrupt_handler() {
   sigaction(SIGINT, &sa, nullptr);
   // A polite kill (SIGTERM, as from a job scheduler or `timeout`) is a cancel as well, so the
   // work unwinds and removes its temporaries instead of leaving them behind.
-  sigaction(SIGTERM, &sa, nullptr);
+  struct sigaction term = sa;
+  term.sa_handler = on_sigterm;
+  sigaction(SIGTERM, &term, nullptr);
 }
 bool interrupted() { return g_interrupts.load() > 0; }
 

@@ -5,7 +5,7 @@ set(IBL_CORE_BASE      base/error.cpp base/progress.cpp)
 set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.cpp sphere/frame.cpp
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
                        sphere/stats.cpp)
-set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/content_hash.cpp)
+set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/png_precheck.cpp io/content_hash.cpp io/input_file.cpp)
 set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/sh_project.cpp prefilter/sh_render.cpp
                        prefilter/exact.cpp prefilter/pyramid.cpp prefilter/spots.cpp
@@ -54,9 +54,11 @@ target_include_directories(ibl_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Imath is public: Vec3 and Rgb (include/ibl/types.h) are Imath types.
+# zlib: the PNG pre-check inflates image data before libpng would (io/png_precheck.h).
+find_package(ZLIB REQUIRED)
 target_link_libraries(ibl_core
   PUBLIC Imath::Imath
-  PRIVATE OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(ibl_core PUBLIC IBL_VERSION_STRING="${PROJECT_VERSION}")
 
 # The internal headers, for the unit tests and the benchmarks of internals only.

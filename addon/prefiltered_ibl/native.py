@@ -93,8 +93,9 @@ __all__ = [
 
 EXPECTED_VERSION_MAJOR = 0
 # 0.x: minor versions change structs (0.2 added ibl_write_settings.reuse and
-# ibl_prefiltered_info.reused), so this module needs at least this minor.
-MINIMUM_VERSION_MINOR = 2
+# ibl_prefiltered_info.reused) and add functions this module binds (0.3:
+# ibl_envmap_from_pixels_checked), so it needs at least this minor.
+MINIMUM_VERSION_MINOR = 3
 NATIVE_LIBRARY_ERROR = -1
 
 # ibl_status values (ibl_c.h); 0 to 12 are the core's ibl::ErrorCode.
@@ -283,6 +284,8 @@ _SIGNATURES = [
     ("ibl_make_sky", _status, [ctypes.c_int, _P(_ENVMAP)]),
     ("ibl_envmap_from_pixels", _status, [ctypes.c_int, ctypes.c_int, _P(ctypes.c_float), ctypes.c_int,
                                          _P(_ENVMAP)]),
+    ("ibl_envmap_from_pixels_checked", _status, [ctypes.c_int, ctypes.c_int, _P(ctypes.c_float), _size,
+                                                 _P(_LoadSettings), _P(_ENVMAP)]),
     ("ibl_envmap_free", None, [_ENVMAP]),
     ("ibl_envmap_get_info", _status, [_ENVMAP, _P(_EnvmapInfo)]),
     ("ibl_envmap_warning", _status, [_ENVMAP, _size, _P(_cstr)]),

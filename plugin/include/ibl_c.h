@@ -11,9 +11,31 @@
  *   the problem, and for a function that makes a handle, why it could not be made), and
  *   every output handle is set to NULL. The message is per thread and stays until the next
  *   failing call in the same thread.
- * - Handles are opaque and immutable once made. Functions taking a const handle may be
- *   called from several threads at once on the same handle; ibl_*_free() must not race with
- *   other use of that handle. ibl_*_free(NULL) does nothing.
+ * - Handles are opaque and immutable once made. A handle is a token, not the address of an
+ *   object: the library keeps a registry of the live handles and checks every handle passed
+ *   to it, before using it, against that registry and its type (envmap, analysis, set). A
+ *   pointer that is not a live handle of the type the argument takes (freed, of another type,
+ *   never made by this library, garbage) is never dereferenced: the call returns
+ *   IBL_ERROR_INVALID_HANDLE and ibl_last_error() names the function, the argument, the type
+ *   it needed and why the pointer is not one (freed; a live handle of another type; unknown).
+ *   A handle argument that is NULL is IBL_ERROR_INVALID_ARGUMENT, as any NULL pointer.
+ *   Tokens are never reused, so a freed handle stays invalid even after new handles are made.
+ * - Every function may be called from several threads at once, on the same handles too.
+ *   ibl_*_free() may even run while another thread's call uses the handle: from then on the
+ *   handle is invalid for new calls, and the object is destroyed when the running calls
+ *   that use it return (strings they returned die with it).
+ * - ibl_*_free(NULL) does nothing. ibl_*_free() of a pointer that is not a live handle of its
+ *   type (a double free, a garbage pointer) does nothing either and records the error as a
+ *   failing call would (ibl_last_error(), ibl_last_error_code() IBL_ERROR_INVALID_HANDLE).
+ * - Functions taking a path to read refuse, by its type (stat(), without opening it), a path
+ *   that is not a regular file: a directory, a FIFO, a device such as /dev/zero, a socket
+ *   (IBL_ERROR_FILE_UNREADABLE, naming the path and what it is), so that no call blocks on a
+ *   FIFO or reads forever. Functions taking a path to write refuse one that exists and is not
+ *   a regular file (not a directory, for a folder) (IBL_ERROR_WRITE_FAILED). A file replaced
+ *   by such a thing between that check and the open is not caught.
+ * - Counts the caller sets are bounded (the limits beside each field, the CLI's where it has
+ *   the option): a larger value is IBL_ERROR_INVALID_ARGUMENT, naming the field, its value and
+ *   the limit, before any work; sizes over the pixel budget are refused before allocating.
  * - Strings returned through `const char**` or in info structs belong to the handle and stay
  *   valid until it is freed. Strings passed in are UTF-8 (paths as the OS takes them).
  * - A settings pointer may be NULL, meaning the defaults its *_init() function sets. Always
@@ -48,7 +70,7 @@ extern "C" {
  * Version. A different major version is a different ABI; minor versions only add. */
 
 #define IBL_C_VERSION_MAJOR 0
-#define IBL_C_VERSION_MINOR 2
+#define IBL_C_VERSION_MINOR 3
 #define IBL_C_VERSION_PATCH 0
 /* The value ibl_version() returns for these numbers. */
 #define IBL_C_VERSION_PACK(major, minor, patch) \
@@ -62,7 +84,8 @@ IBL_C_API unsigned ibl_version(void);
 IBL_C_API const char* ibl_version_string(void);
 
 /* ---------------------------------------------------------------------------------------
- * Errors. The values 0 to 12 are those of the core's ibl::ErrorCode. */
+ * Errors. The values 0 to 12 are those of the core's ibl::ErrorCode; 13 and up are the C
+ * ABI's own. */
 
 typedef enum ibl_status {
   IBL_OK = 0,
@@ -79,7 +102,12 @@ typedef enum ibl_status {
   IBL_ERROR_CANCELLED = 11,       /* the progress callback returned 0 */
   IBL_ERROR_INTERNAL = 12,        /* a bug: please report the message */
   IBL_ERROR_OUT_OF_MEMORY = 13,   /* an allocation failed (C ABI only) */
-  IBL_ERROR_BUFFER_TOO_SMALL = 14 /* a caller's buffer cannot hold the result (C ABI only) */
+  IBL_ERROR_BUFFER_TOO_SMALL = 14, /* a caller's buffer is smaller than the call needs (C ABI
+                                      only): it cannot hold the result, or holds fewer
+                                      floats than the size given says (since 0.3) */
+  IBL_ERROR_INVALID_HANDLE = 15   /* a handle argument is not a live handle of its type: freed,
+                                     of another type, or never made by the library (C ABI
+                                     only; since 0.3) */
 } ibl_status;
 
 /* The message of the last failing call in this thread ("" if none yet). Never NULL. */
@@ -121,16 +149,36 @@ typedef struct ibl_load_settings {
 } ibl_load_settings;
 IBL_C_API void ibl_load_settings_init(ibl_load_settings* settings);
 
-/* Loads an .hdr, .exr or LDR image. IBL_ERROR_FILE_NOT_FOUND, _FILE_UNREADABLE,
- * _NOT_AN_IMAGE, _TRUNCATED, _BAD_SIZE, _TOO_LARGE or _NON_FINITE with a message naming
- * the file. Negative values are clamped to 0 and counted; an aspect other than 2:1 is a
- * warning (ibl_envmap_warning). */
+/* Loads an .hdr, .exr or LDR image. IBL_ERROR_FILE_NOT_FOUND, _FILE_UNREADABLE (also for a
+ * directory, FIFO or device), _NOT_AN_IMAGE, _TRUNCATED, _BAD_SIZE, _TOO_LARGE or
+ * _NON_FINITE with a message naming the file. Negative values are clamped to 0 and counted;
+ * an aspect other than 2:1 is a warning (ibl_envmap_warning).
+ * A PNG file (by its signature, whatever its name) is checked before it is decoded and one
+ * that libpng would fail on (corrupt or truncated image data, a bad CRC on a critical chunk,
+ * an invalid header, ...) is refused with _NOT_AN_IMAGE or _TRUNCATED: OpenImageIO's PNG
+ * reader lets libpng print such errors to stderr, which this library must not do. */
 IBL_C_API ibl_status ibl_load_map(const char* path, const ibl_load_settings* settings,
                                   ibl_envmap** out_map);
 /* The built-in sky (width x width/2, sun at 35 deg elevation, 60 deg azimuth, half-angle
- * 1.5 deg, E_sun = (12, 10.5, 8.5)); width >= 2. */
+ * 1.5 deg, E_sun = (12, 10.5, 8.5)); 2 <= width <= 32768 (`ibl sky --width`). */
 IBL_C_API ibl_status ibl_make_sky(int width, ibl_envmap** out_map);
-/* A map from the caller's pixels (copied): width * height * 3 floats, rows top-first. */
+/* A map from the caller's pixels (copied): width * height * 3 floats, rows top-first,
+ * `float_count` the number of floats `rgb` holds (IBL_ERROR_BUFFER_TOO_SMALL if fewer than
+ * width * height * 3; only those are read). The pixels go through the file loader's rules,
+ * so a map made here and one loaded from a file of the same pixels are the same map with the
+ * same counts and warnings: `settings` (NULL: the defaults) gives the convention, the pixel
+ * budget (IBL_ERROR_TOO_LARGE before allocating) and replace_nonfinite (NaN/Inf are
+ * IBL_ERROR_NON_FINITE, or 0 and counted); negative values are clamped to 0 and counted; an
+ * aspect other than 2:1 is a warning. ibl_envmap_info.path and .format are "memory".
+ * Since 0.3. */
+IBL_C_API ibl_status ibl_envmap_from_pixels_checked(int width, int height, const float* rgb,
+                                                    size_t float_count,
+                                                    const ibl_load_settings* settings,
+                                                    ibl_envmap** out_map);
+/* As ibl_envmap_from_pixels_checked with the default load settings and this convention, but
+ * without the buffer's size: `rgb` must hold width * height * 3 floats, which this function
+ * cannot check (a shorter buffer is read past its end). Prefer the checked function. Since
+ * 0.3 it clamps negative values to 0 (counted) as the file loader does; before, it kept them. */
 IBL_C_API ibl_status ibl_envmap_from_pixels(int width, int height, const float* rgb,
                                             int convention, ibl_envmap** out_map);
 IBL_C_API void ibl_envmap_free(ibl_envmap* map);
@@ -161,12 +209,14 @@ typedef struct ibl_save_settings {
 } ibl_save_settings;
 IBL_C_API void ibl_save_settings_init(ibl_save_settings* settings);
 
-/* Writes .exr or .hdr (by the extension), atomically (a temporary file, then a rename). */
+/* Writes .exr or .hdr (by the extension), atomically (a temporary file, then a rename). A
+ * path that exists and is not a regular file is refused (IBL_ERROR_WRITE_FAILED). */
 IBL_C_API ibl_status ibl_envmap_save(const ibl_envmap* map, const char* path,
                                      const ibl_save_settings* settings);
 
 /* The 64-bit FNV-1a hash of a file's bytes as 16 hex digits and a NUL: the manifest's
- * "hash_fnv1a64". `out` holds at least IBL_HASH_SIZE chars. */
+ * "hash_fnv1a64". `out` holds at least IBL_HASH_SIZE chars. Only a regular file is hashed:
+ * a directory, FIFO or device (/dev/zero) is IBL_ERROR_FILE_UNREADABLE at once. */
 #define IBL_HASH_SIZE 17
 IBL_C_API ibl_status ibl_file_content_hash(const char* path, char* out, size_t size);
 /* The same hash over a map's size, convention and pixels. */
@@ -181,7 +231,7 @@ typedef struct ibl_sun_settings {
   double background_radius; /* radians: the cap of the background median (30 deg) */
   int rim_texels;           /* layers added around the bright texels (1) */
   int ring_texels;          /* layers of the ring the fill is estimated from (3) */
-  int max_regions;          /* regions measured in full (16) */
+  int max_regions;          /* regions measured in full (16; at most 65536) */
   double min_share;         /* decision: least share of the irradiance at its normal (0.2) */
   double max_half_angle;    /* decision: radians, largest half-angle and spread (15 deg) */
 } ibl_sun_settings;
@@ -258,16 +308,18 @@ typedef enum ibl_method {
 typedef struct ibl_prefilter_settings {
   int method;         /* ibl_method (auto) */
   double tolerance;   /* largest error read back by bilinear lookup, / peak (0.005) */
-  int width;          /* output width, height = width / 2; 0 = from the tolerance (0) */
-  int max_width;      /* cap of automatic widths (4096) */
-  int samples;        /* sampled: samples per texel (256) */
+  int width;          /* output width, height = width / 2; 0 = from the tolerance (0);
+                         at most 65536 (`ibl prefilter --width`) */
+  int max_width;      /* cap of automatic widths (4096; at most 65536) */
+  int samples;        /* sampled: samples per texel (256; at most 2^20, `--samples`) */
   uint32_t seed;      /* sampled (1) */
   int verify;         /* nonzero: measure the error against the exact sum at probes (1) */
-  int probes;         /* probe directions of the check (256) */
+  int probes;         /* probe directions of the check (256; at most 100000, `--probes`) */
 } ibl_prefilter_settings;
 IBL_C_API void ibl_prefilter_settings_init(ibl_prefilter_settings* settings);
 
-/* Prefilters `map` for every lobe, sharing the work between them. Cancellable. */
+/* Prefilters `map` for every lobe (1 to 1024 lobes), sharing the work between them.
+ * Cancellable. */
 IBL_C_API ibl_status ibl_prefilter(const ibl_envmap* map, const ibl_lobe* lobes,
                                    size_t lobe_count, const ibl_prefilter_settings* settings,
                                    ibl_progress_fn progress, void* user_data,
@@ -315,7 +367,9 @@ IBL_C_API void ibl_write_settings_init(ibl_write_settings* settings);
  * manifest lists old and new. Refuses (IBL_ERROR_FILE_EXISTS) before any work if a map to be
  * made would replace a file and overwrite is 0; every map is computed before any file is
  * written, and the manifest is written last, atomically. out_set may be NULL; otherwise it
- * gets the set (a reused map read back from its file), with the paths and `reused` flags. */
+ * gets the set (a reused map read back from its file), with the paths and `reused` flags.
+ * `dir` must be a folder or not exist yet, and the file to hash (source_path, or the map's
+ * own file) a regular file. */
 IBL_C_API ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes,
                                             size_t lobe_count,
                                             const ibl_prefilter_settings* settings,
@@ -370,8 +424,9 @@ typedef struct ibl_plane {
 } ibl_plane;
 
 typedef struct ibl_catcher_settings {
-  int sun_samples;           /* cone samples per point for the sun (64) */
-  int env_samples;           /* samples per point of each environment strategy (256) */
+  int sun_samples;           /* cone samples per point for the sun (64; at most 65536) */
+  int env_samples;           /* samples per point of each environment strategy (256; at most
+                                65536, as `ibl render --samples`) */
   double occlusion_distance; /* environment rays longer than this are unoccluded (+inf) */
   uint32_t seed;             /* (0) */
 } ibl_catcher_settings;
@@ -380,7 +435,8 @@ IBL_C_API void ibl_catcher_settings_init(ibl_catcher_settings* settings);
 /* The shadow-catcher ratio E_with_objects / E_without (per RGB channel, 1 where nothing
  * occludes) at `point_count` points (3 doubles each, projected onto the plane), lit by the
  * analysis' sun (none if has_sun is 0) and residual map. out_rgb holds 3 floats per point.
- * scene may be NULL (nothing occludes). Parallel, deterministic, cancellable. */
+ * scene may be NULL (nothing occludes). Parallel, deterministic, cancellable. At most
+ * 16384 * 8192 points (the default pixel budget of a map). */
 IBL_C_API ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plane,
                                        const ibl_scene* scene,
                                        const ibl_catcher_settings* settings,
@@ -390,7 +446,7 @@ IBL_C_API ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_p
 
 /* The cosine-weighted visible fraction of the analysis' sun disk at each point (3 doubles)
  * on a surface of normal `normal` (3 doubles): out[i] in [0, 1], 1 with no sun or nothing in
- * the way. `samples` cone samples per point. */
+ * the way. `samples` cone samples per point (1 to 65536); at most 16384 * 8192 points. */
 IBL_C_API ibl_status ibl_sun_visibility(const ibl_analysis* analysis, const ibl_scene* scene,
                                         const double* normal, const double* points,
                                         size_t point_count, int samples, uint32_t seed,

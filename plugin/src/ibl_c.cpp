@@ -4,16 +4,24 @@
 // std::bad_alloc IBL_ERROR_OUT_OF_MEMORY and anything else IBL_ERROR_INTERNAL, with the
 // message kept per thread for ibl_last_error(). No exception crosses into C, where it would
 // terminate the host (Blender) or be undefined behaviour.
+//
+// A handle given to C is not the address of its object but a token that the handle registry
+// (below) maps to it. A pointer the caller passes in is therefore only ever compared, never
+// dereferenced: a freed, foreign or garbage "handle" is an error, not a crash in the host.
 #include "ibl_c.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <string>
+#include <system_error>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -54,24 +62,30 @@ static_assert(IBL_METHOD_PYRAMID == static_cast<int>(ibl::Method::kPyramid), "")
 static_assert(IBL_METHOD_SH == static_cast<int>(ibl::Method::kSh), "");
 static_assert(IBL_METHOD_SAMPLED == static_cast<int>(ibl::Method::kSampled), "");
 
-// The handles: plain structs holding core values, immutable once made.
-struct ibl_envmap {
+// The objects behind the handles: plain structs holding core values, immutable once
+// registered. The C structs ibl_envmap, ... stay incomplete here on purpose, so that no
+// code can dereference a caller's pointer by mistake.
+namespace {
+
+struct EnvmapObject {
   ibl::EnvMap map;
   ibl::LoadReport report;  // for a file; filled in by hand for the sky and memory maps
   bool from_file = false;
 };
 
-struct ibl_analysis {
+struct AnalysisObject {
   ibl::SunAnalysis analysis;
 };
 
-struct ibl_prefiltered_set {
+struct SetObject {
   std::vector<ibl::PrefilteredMap> maps;
   // Kept beside the maps so the const char* in ibl_prefiltered_info stay valid.
   std::vector<std::string> names;
   std::vector<std::string> paths;  // "" until written
   std::vector<bool> reused;        // per map, from ibl_prefilter_to_files (empty otherwise)
 };
+
+}  // namespace
 
 namespace {
 
@@ -131,6 +145,246 @@ void clear_out(T** out) {
   if (out != nullptr) *out = nullptr;
 }
 
+// ---------------------------------------------------------------------------------------
+// The handle registry. Every live handle is a token mapped to a shared_ptr of its object and
+// the object's kind, under one mutex. A call looks the token up and holds its own reference
+// for as long as it runs, so ibl_*_free() in another thread can never pull an object from
+// under a running call: the token dies at once, the object when the last call using it
+// returns. Tokens are never reused, so a stale handle can never alias a newer object (as a
+// reused heap address would): kBase + 4 * serial + kind, with a 64-bit serial.
+
+constexpr ibl_status kInvalidHandle = IBL_ERROR_INVALID_HANDLE;
+
+enum class Kind : std::uintptr_t { kEnvmap = 1, kAnalysis = 2, kSet = 3 };
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::kEnvmap: return "ibl_envmap";
+    case Kind::kAnalysis: return "ibl_analysis";
+    case Kind::kSet: return "ibl_prefiltered_set";
+  }
+  return "unknown";
+}
+
+template <class T>
+struct KindOf;
+template <>
+struct KindOf<EnvmapObject> {
+  static constexpr Kind kind = Kind::kEnvmap;
+  using Handle = ibl_envmap;
+};
+template <>
+struct KindOf<AnalysisObject> {
+  static constexpr Kind kind = Kind::kAnalysis;
+  using Handle = ibl_analysis;
+};
+template <>
+struct KindOf<SetObject> {
+  static constexpr Kind kind = Kind::kSet;
+  using Handle = ibl_prefiltered_set;
+};
+
+class Registry {
+ public:
+  // Far below where Linux places heap, mmap and stack on 64-bit targets, so that a real
+  // pointer passed by mistake is unlikely to equal a token (it would still never be
+  // dereferenced: at worst it names another live handle of the caller's own).
+  static constexpr std::uintptr_t kBase =
+      sizeof(std::uintptr_t) >= 8 ? static_cast<std::uintptr_t>(0x1b1ULL << 36) : 0x1b100000u;
+  static constexpr std::uintptr_t kMaxSerial = (std::numeric_limits<std::uintptr_t>::max() - kBase) / 4 - 1;
+
+  std::uintptr_t add(Kind kind, std::shared_ptr<const void> object) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    // Only reachable on 32-bit targets after about a billion handles: refuse rather than
+    // wrap around to tokens that were handed out before.
+    if (next_serial_ > kMaxSerial) throw Error(ErrorCode::kInternal, "the library ran out of handle numbers");
+    const std::uintptr_t token = kBase + 4 * next_serial_ + static_cast<std::uintptr_t>(kind);
+    live_.emplace(token, Entry{kind, std::move(object)});  // may throw bad_alloc: nothing changed yet
+    ++next_serial_;
+    return token;
+  }
+
+  // The object of a live token of this kind; otherwise nullptr and *why says why not.
+  std::shared_ptr<const void> find(std::uintptr_t token, Kind kind, std::string* why) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = live_.find(token);
+    if (it != live_.end() && it->second.kind == kind) return it->second.object;
+    *why = why_not(token, it != live_.end() ? &it->second : nullptr);
+    return nullptr;
+  }
+
+  // As find(), and the token is dead from now on. The caller drops the returned reference
+  // outside the lock, so a large map is never destroyed while other calls wait.
+  std::shared_ptr<const void> remove(std::uintptr_t token, Kind kind, std::string* why) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = live_.find(token);
+    if (it != live_.end() && it->second.kind == kind) {
+      std::shared_ptr<const void> object = std::move(it->second.object);
+      live_.erase(it);
+      return object;
+    }
+    *why = why_not(token, it != live_.end() ? &it->second : nullptr);
+    return nullptr;
+  }
+
+ private:
+  struct Entry {
+    Kind kind;
+    std::shared_ptr<const void> object;
+  };
+
+  // Under the lock. The token layout tells a freed handle (of which kind) from a pointer
+  // the library never made.
+  std::string why_not(std::uintptr_t token, const Entry* live_other) const {
+    if (live_other != nullptr) return std::string("it is a live ") + kind_name(live_other->kind) + " handle";
+    if (token >= kBase) {
+      const std::uintptr_t offset = token - kBase;
+      const std::uintptr_t serial = offset / 4;
+      const std::uintptr_t kind = offset % 4;
+      if (serial >= 1 && serial < next_serial_ && kind >= 1 && kind <= 3) {
+        return std::string("it was an ") + kind_name(static_cast<Kind>(kind)) +
+               " handle and has been freed";
+      }
+    }
+    return "the library never made it (a garbage or foreign pointer)";
+  }
+
+  std::mutex mutex_;
+  std::unordered_map<std::uintptr_t, Entry> live_;
+  std::uintptr_t next_serial_ = 1;
+};
+
+// Never destroyed: a host may free handles from its own exit handlers, after this file's
+// statics would have been destroyed. Still reachable from here, so not a leak to LSan.
+Registry& registry() {
+  static Registry* const r = new Registry;
+  return *r;
+}
+
+std::uintptr_t token_of(const void* handle) { return reinterpret_cast<std::uintptr_t>(handle); }
+
+std::string not_live(const char* function, const char* what, Kind kind, const std::string& why) {
+  return std::string(function) + ": " + what + " is not a live " + kind_name(kind) + " handle: " + why;
+}
+
+// The object behind a handle argument, held for the rest of the call. NULL stays
+// IBL_ERROR_INVALID_ARGUMENT (as before); anything else that is not a live handle of the
+// right kind is IBL_ERROR_INVALID_HANDLE, naming the function, the argument and the kind.
+template <class T>
+std::shared_ptr<const T> live(const typename KindOf<T>::Handle* handle, const char* function,
+                              const char* what) {
+  require(handle, function, what);
+  std::string why;
+  std::shared_ptr<const void> object = registry().find(token_of(handle), KindOf<T>::kind, &why);
+  if (!object) throw Error(static_cast<ErrorCode>(kInvalidHandle), not_live(function, what, KindOf<T>::kind, why));
+  return std::static_pointer_cast<const T>(std::move(object));
+}
+
+// Registers a finished object and returns its handle: the last step of a call that makes
+// one, so a failure before it leaves nothing registered.
+template <class T>
+typename KindOf<T>::Handle* publish(std::shared_ptr<const T> object) {
+  return reinterpret_cast<typename KindOf<T>::Handle*>(
+      registry().add(KindOf<T>::kind, std::static_pointer_cast<const void>(std::move(object))));
+}
+
+// ibl_*_free(): NULL does nothing; a dead or unknown pointer does nothing but record the
+// error for ibl_last_error() (free returns void, so it has no other way to tell).
+template <class T>
+void release(const typename KindOf<T>::Handle* handle, const char* function, const char* what) noexcept {
+  if (handle == nullptr) return;
+  try {
+    std::string why;
+    std::shared_ptr<const void> object = registry().remove(token_of(handle), KindOf<T>::kind, &why);
+    if (!object) fail(kInvalidHandle, not_live(function, what, KindOf<T>::kind, why).c_str());
+    // `object`, the registry's reference, goes here, outside the lock.
+  } catch (...) {
+    // Only the message can have failed to allocate; the registry is unchanged or done.
+    fail(kInvalidHandle, "a free was given a pointer that is not a live handle");
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Paths. Each is examined with stat() (std::filesystem::status), never opened, before the
+// core sees it: open() on a FIFO blocks until a writer appears, and /dev/zero or a terminal
+// never ends, so only a regular file may be read. This leaves the window between the check
+// and the core's own open(): a file swapped for a FIFO in between still blocks (the core
+// opens by name; closing that would need the core to take a file descriptor).
+
+namespace fs = std::filesystem;
+
+const char* type_name(fs::file_type t) {
+  switch (t) {
+    case fs::file_type::regular: return "a regular file";
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::symlink: return "a symbolic link";
+    default: return "not a regular file";
+  }
+}
+
+std::string in_quotes(const std::string& path) { return "'" + path + "'"; }
+
+// A file the call will read: it must exist and be a regular file (symbolic links followed).
+void require_regular_file(const std::string& path, const char* function, const char* what) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found) {
+    throw Error(ErrorCode::kFileNotFound, std::string(function) + ": " + what + " " + in_quotes(path) + ": no such file");
+  }
+  if (ec) {
+    throw Error(ErrorCode::kFileUnreadable, std::string(function) + ": " + what + " " + in_quotes(path) +
+                                                ": cannot be examined (" + ec.message() + ")");
+  }
+  if (st.type() != fs::file_type::regular) {
+    throw Error(ErrorCode::kFileUnreadable, std::string(function) + ": " + what + " " + in_quotes(path) + " is " +
+                                                type_name(st.type()) + ", not a regular file; refused before opening it");
+  }
+}
+
+// A path the call will write (atomically: a temporary, then a rename or link over it): it
+// may be missing or a regular file, never a directory or a special file, which the rename
+// would replace (or, for the folder case, what the caller meant as a folder).
+void require_writable_target(const std::string& path, fs::file_type allowed, const char* function,
+                             const char* what) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found || st.type() == allowed) return;
+  if (ec) {
+    throw Error(ErrorCode::kWriteFailed, std::string(function) + ": " + what + " " + in_quotes(path) +
+                                             ": cannot be examined (" + ec.message() + ")");
+  }
+  throw Error(ErrorCode::kWriteFailed, std::string(function) + ": " + what + " " + in_quotes(path) + " is " +
+                                           type_name(st.type()) + ", not " + type_name(allowed) +
+                                           "; refusing to write there");
+}
+
+// ---------------------------------------------------------------------------------------
+// Limits. Counts the caller sets are capped so that no call runs (practically) forever or
+// allocates from an absurd size: the CLI's caps where it has the option (cli/*.cpp), else
+// the bound stated beside each constant.
+
+constexpr int kMaxPrefilterWidth = 65536;    // `ibl prefilter --width`, and the core's own max
+constexpr int kMaxPrefilterSamples = 1 << 20;  // `ibl prefilter --samples`
+constexpr int kMaxProbes = 100000;           // `ibl prefilter --probes`
+constexpr int kMaxSkyWidth = 32768;          // `ibl sky --width`, `--sky-width`
+constexpr int kMaxPointSamples = 65536;      // `ibl render --samples`: per point, as per pixel
+constexpr int kMaxRegions = 65536;           // not a CLI option; far above any real map's count
+constexpr size_t kMaxLobes = 1024;           // not a CLI option; one map (and file) each
+// Catcher points: the default pixel budget of a map (16384 x 8192). A ratio map finer than
+// the largest map it is lit by holds nothing more.
+constexpr size_t kMaxPoints = size_t{16384} * 8192;
+
+void require_at_most(long long value, long long limit, const char* function, const char* field) {
+  if (value > limit) {
+    invalid(std::string(function) + ": " + field + " " + std::to_string(value) + " is over the limit of " +
+            std::to_string(limit));
+  }
+}
+
 ibl::ProgressFn progress_of(ibl_progress_fn fn, void* user) {
   if (fn == nullptr) return {};
   return [fn, user](double fraction) { return fn(fraction, user) != 0; };
@@ -160,6 +414,10 @@ ibl::Lobe lobe_of(const ibl_lobe& l, const char* function) {
 
 std::vector<ibl::Lobe> lobes_of(const ibl_lobe* lobes, size_t count, const char* function) {
   if (count == 0) invalid(std::string(function) + ": no lobes given");
+  if (count > kMaxLobes) {
+    invalid(std::string(function) + ": lobe_count " + std::to_string(count) + " is over the limit of " +
+            std::to_string(kMaxLobes));
+  }
   require(lobes, function, "lobes");
   std::vector<ibl::Lobe> out;
   out.reserve(count);
@@ -239,6 +497,10 @@ ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, co
     invalid(std::string(function) +
             ": width must be >= 0, max_width >= 2, samples and probes >= 1");
   }
+  require_at_most(c.width, kMaxPrefilterWidth, function, "settings->width");
+  require_at_most(c.max_width, kMaxPrefilterWidth, function, "settings->max_width");
+  require_at_most(c.samples, kMaxPrefilterSamples, function, "settings->samples");
+  require_at_most(c.probes, kMaxProbes, function, "settings->probes");
   ibl::PrefilterSettings p;
   prefilter_fields(c, p, CToCore{});
   return p;
@@ -302,19 +564,97 @@ void copy_hash(const std::string& hash, char* out, size_t size, const char* func
   std::memcpy(out, hash.c_str(), hash.size() + 1);
 }
 
-std::string source_hash_of(const ibl_envmap* map) {
-  return map->from_file ? ibl::file_content_hash(map->report.path)
-                        : ibl::map_content_hash(map->map);
+// The file a map was loaded from is hashed again, so it is checked again: it may have been
+// replaced (by a FIFO, say) since.
+std::string source_hash_of(const EnvmapObject& map, const char* function) {
+  if (!map.from_file) return ibl::map_content_hash(map.map);
+  require_regular_file(map.report.path, function, "the map's file");
+  return ibl::file_content_hash(map.report.path);
 }
 
-std::unique_ptr<ibl_prefiltered_set> new_set(std::vector<ibl::PrefilteredMap> maps) {
-  auto set = std::make_unique<ibl_prefiltered_set>();
+std::shared_ptr<SetObject> new_set(std::vector<ibl::PrefilteredMap> maps) {
+  auto set = std::make_shared<SetObject>();
   set->maps = std::move(maps);
   for (const ibl::PrefilteredMap& m : set->maps) {
     set->names.push_back(m.lobe.name());
     set->paths.emplace_back();
   }
   return set;
+}
+
+// A map from the caller's pixels under the file loader's rules (core/src/io/image_io.cpp,
+// check_spec() and convert_values()), so a map given as pixels and the same pixels read
+// from a file agree: size checked and the pixel budget applied before allocating; NaN, Inf
+// and values above ibl::kMaxRadiance refused unless replace_nonfinite (then 0, counted);
+// subnormal values flushed to 0; negative values clamped to 0 and counted; each with the
+// loader's text, and a warning for an aspect other than 2:1. The core keeps these rules
+// private to its loader, so they are restated here; the tests
+// (CApiFromPixels.NegativeAndNonFiniteAsTheLoader) hold the two to the same result.
+std::shared_ptr<EnvmapObject> map_from_pixels(int width, int height, const float* rgb, size_t float_count,
+                                              const ibl_load_settings& settings, const char* function) {
+  require(rgb, function, "rgb");
+  if (width <= 0 || height <= 0) {
+    throw Error(ErrorCode::kBadSize, std::string(function) + ": size " + std::to_string(width) + " x " +
+                                         std::to_string(height) + " is not positive");
+  }
+  if (settings.max_pixels <= 0) invalid(std::string(function) + ": settings->max_pixels must be > 0");
+  const ibl::Convention conv = convention_of(settings.convention, function);
+  const std::int64_t pixels = std::int64_t{width} * height;  // < 2^62: no overflow
+  if (pixels > settings.max_pixels) {
+    throw Error(ErrorCode::kTooLarge, std::string(function) + ": " + std::to_string(width) + "x" +
+                                          std::to_string(height) + " is over the pixel budget of " +
+                                          std::to_string(settings.max_pixels) + " pixels");
+  }
+  // Within the budget, and size_t is at least as wide as the budget's product here.
+  const size_t need = 3 * static_cast<size_t>(pixels);
+  if (float_count < need) {
+    throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
+                std::string(function) + ": the buffer holds " + std::to_string(float_count) +
+                    " floats; " + std::to_string(width) + " x " + std::to_string(height) + " x 3 needs " +
+                    std::to_string(need));
+  }
+  auto m = std::make_shared<EnvmapObject>();
+  m->report.path = "memory";
+  m->report.format = "memory";
+  m->report.pixel_type = "float";
+  m->report.source_channels = 3;
+  const std::string name = in_quotes(m->report.path);
+  if (width != 2 * height) {
+    m->report.warnings.push_back(name + ": aspect is " + std::to_string(width) + "x" + std::to_string(height) +
+                                 ", not 2:1; read as equirectangular anyway");
+  }
+  ibl::EnvMap map(width, height, conv);
+  float* out = map.data();
+  std::int64_t nonfinite = 0;
+  std::int64_t negative = 0;
+  for (size_t i = 0; i < need; ++i) {
+    const float v = rgb[i];
+    if (!std::isfinite(v) || v > ibl::kMaxRadiance) {
+      ++nonfinite;
+      out[i] = 0.0f;
+    } else if (std::fpclassify(v) == FP_SUBNORMAL) {
+      out[i] = 0.0f;  // as the loader: not counted
+    } else if (v < 0.0f) {
+      ++negative;
+      out[i] = 0.0f;
+    } else {
+      out[i] = v;
+    }
+  }
+  if (nonfinite > 0 && settings.replace_nonfinite == 0) {
+    throw Error(ErrorCode::kNonFinite, std::string(function) + ": " + name + ": " + std::to_string(nonfinite) +
+                                           " NaN, Inf or overflowing values (above 1e20; ask to replace them by 0 to load anyway)");
+  }
+  m->report.nonfinite_count = nonfinite;
+  m->report.negative_count = negative;
+  if (nonfinite > 0) {
+    m->report.warnings.push_back(name + ": " + std::to_string(nonfinite) + " NaN, Inf or overflowing values replaced by 0");
+  }
+  if (negative > 0) {
+    m->report.warnings.push_back(name + ": " + std::to_string(negative) + " negative values clamped to 0");
+  }
+  m->map = std::move(map);
+  return m;
 }
 
 }  // namespace
@@ -338,6 +678,7 @@ ibl_status ibl_last_error_code(void) { return t_code; }
 const char* ibl_status_name(int status) {
   if (status == IBL_ERROR_OUT_OF_MEMORY) return "out of memory";
   if (status == IBL_ERROR_BUFFER_TOO_SMALL) return "buffer too small";
+  if (status == IBL_ERROR_INVALID_HANDLE) return "invalid handle";
   if (status < IBL_OK || status > IBL_ERROR_INTERNAL) return "unknown error";
   return ibl::error_code_name(static_cast<ErrorCode>(status));
 }
@@ -354,19 +695,23 @@ void ibl_load_settings_init(ibl_load_settings* settings) {
 ibl_status ibl_load_map(const char* path, const ibl_load_settings* settings, ibl_envmap** out_map) {
   clear_out(out_map);
   return guarded([&] {
-    require(out_map, "ibl_load_map", "out_map");
-    require(path, "ibl_load_map", "path");
+    const char* fn = "ibl_load_map";
+    require(out_map, fn, "out_map");
+    require(path, fn, "path");
     const ibl_load_settings c = settings_or_default<ibl_load_settings, ibl_load_settings_init>(settings);
     if (c.max_pixels <= 0) invalid("ibl_load_map: max_pixels must be > 0");
-    convention_of(c.convention, "ibl_load_map");  // checks the value
+    convention_of(c.convention, fn);  // checks the value
+    // The core checks the path the same way; done here too so the message names the call.
+    require_regular_file(path, fn, "path");
+    // (The loader refuses a PNG that would make libpng print: core/src/io/png_precheck.h.)
     ibl::LoadOptions o;
     load_fields(c, o, CToCore{});
     ibl::LoadedMap loaded = ibl::load_envmap(path, o);
-    auto m = std::make_unique<ibl_envmap>();
+    auto m = std::make_shared<EnvmapObject>();
     m->map = std::move(loaded.map);
     m->report = std::move(loaded.report);
     m->from_file = true;
-    *out_map = m.release();
+    *out_map = publish<EnvmapObject>(std::move(m));
   });
 }
 
@@ -375,13 +720,14 @@ ibl_status ibl_make_sky(int width, ibl_envmap** out_map) {
   return guarded([&] {
     require(out_map, "ibl_make_sky", "out_map");
     if (width < 2) invalid("ibl_make_sky: width " + std::to_string(width) + " must be >= 2");
-    auto m = std::make_unique<ibl_envmap>();
+    require_at_most(width, kMaxSkyWidth, "ibl_make_sky", "width");
+    auto m = std::make_shared<EnvmapObject>();
     m->map = ibl::make_sky(width, width / 2);
     m->report.path = "builtin:sky";
     m->report.format = "builtin";
     m->report.pixel_type = "float";
     m->report.source_channels = 3;
-    *out_map = m.release();
+    *out_map = publish<EnvmapObject>(std::move(m));
   });
 }
 
@@ -389,38 +735,37 @@ ibl_status ibl_envmap_from_pixels(int width, int height, const float* rgb, int c
                                   ibl_envmap** out_map) {
   clear_out(out_map);
   return guarded([&] {
-    require(out_map, "ibl_envmap_from_pixels", "out_map");
-    require(rgb, "ibl_envmap_from_pixels", "rgb");
-    if (width <= 0 || height <= 0) {
-      throw Error(ErrorCode::kBadSize, "ibl_envmap_from_pixels: size " + std::to_string(width) +
-                                           " x " + std::to_string(height) + " is not positive");
+    const char* fn = "ibl_envmap_from_pixels";
+    require(out_map, fn, "out_map");
+    // No size is passed: the buffer is trusted to hold width * height * 3 floats, the one
+    // thing this entry point cannot check (ibl_envmap_from_pixels_checked can).
+    ibl_load_settings c;
+    ibl_load_settings_init(&c);
+    c.convention = convention;
+    size_t trusted = 0;
+    if (width > 0 && height > 0 && std::int64_t{width} * height <= c.max_pixels) {
+      trusted = 3 * static_cast<size_t>(std::int64_t{width} * height);
     }
-    const ibl::Convention conv = convention_of(convention, "ibl_envmap_from_pixels");
-    ibl::EnvMap map(width, height, conv);
-    const size_t n = 3 * map.texel_count();
-    for (size_t i = 0; i < n; ++i) {
-      // The same rule as for files: every later stage assumes finite radiance.
-      if (!std::isfinite(rgb[i])) {
-        throw Error(ErrorCode::kNonFinite, "ibl_envmap_from_pixels: value " + std::to_string(i) +
-                                               " is NaN or infinite");
-      }
-    }
-    std::memcpy(map.data(), rgb, n * sizeof(float));
-    auto m = std::make_unique<ibl_envmap>();
-    m->map = std::move(map);
-    m->report.path = "memory";
-    m->report.format = "memory";
-    m->report.pixel_type = "float";
-    m->report.source_channels = 3;
-    *out_map = m.release();
+    *out_map = publish<EnvmapObject>(map_from_pixels(width, height, rgb, trusted, c, fn));
   });
 }
 
-void ibl_envmap_free(ibl_envmap* map) { delete map; }
-
-ibl_status ibl_envmap_get_info(const ibl_envmap* map, ibl_envmap_info* out_info) {
+ibl_status ibl_envmap_from_pixels_checked(int width, int height, const float* rgb, size_t float_count,
+                                          const ibl_load_settings* settings, ibl_envmap** out_map) {
+  clear_out(out_map);
   return guarded([&] {
-    require(map, "ibl_envmap_get_info", "map");
+    const char* fn = "ibl_envmap_from_pixels_checked";
+    require(out_map, fn, "out_map");
+    const ibl_load_settings c = settings_or_default<ibl_load_settings, ibl_load_settings_init>(settings);
+    *out_map = publish<EnvmapObject>(map_from_pixels(width, height, rgb, float_count, c, fn));
+  });
+}
+
+void ibl_envmap_free(ibl_envmap* map) { release<EnvmapObject>(map, "ibl_envmap_free", "map"); }
+
+ibl_status ibl_envmap_get_info(const ibl_envmap* handle, ibl_envmap_info* out_info) {
+  return guarded([&] {
+    const auto map = live<EnvmapObject>(handle, "ibl_envmap_get_info", "map");
     require(out_info, "ibl_envmap_get_info", "out_info");
     ibl_envmap_info i{};
     i.width = map->map.width();
@@ -438,10 +783,10 @@ ibl_status ibl_envmap_get_info(const ibl_envmap* map, ibl_envmap_info* out_info)
   });
 }
 
-ibl_status ibl_envmap_warning(const ibl_envmap* map, size_t index, const char** out_text) {
+ibl_status ibl_envmap_warning(const ibl_envmap* handle, size_t index, const char** out_text) {
   if (out_text != nullptr) *out_text = nullptr;
   return guarded([&] {
-    require(map, "ibl_envmap_warning", "map");
+    const auto map = live<EnvmapObject>(handle, "ibl_envmap_warning", "map");
     require(out_text, "ibl_envmap_warning", "out_text");
     if (index >= map->report.warnings.size()) {
       invalid("ibl_envmap_warning: index " + std::to_string(index) + " of " +
@@ -451,9 +796,9 @@ ibl_status ibl_envmap_warning(const ibl_envmap* map, size_t index, const char** 
   });
 }
 
-ibl_status ibl_envmap_copy_pixels(const ibl_envmap* map, float* rgb, size_t capacity) {
+ibl_status ibl_envmap_copy_pixels(const ibl_envmap* handle, float* rgb, size_t capacity) {
   return guarded([&] {
-    require(map, "ibl_envmap_copy_pixels", "map");
+    const auto map = live<EnvmapObject>(handle, "ibl_envmap_copy_pixels", "map");
     copy_pixels(map->map, rgb, capacity, "ibl_envmap_copy_pixels");
   });
 }
@@ -464,25 +809,30 @@ void ibl_save_settings_init(ibl_save_settings* settings) {
   settings->half = 0;
 }
 
-ibl_status ibl_envmap_save(const ibl_envmap* map, const char* path, const ibl_save_settings* settings) {
+ibl_status ibl_envmap_save(const ibl_envmap* handle, const char* path, const ibl_save_settings* settings) {
   return guarded([&] {
-    require(map, "ibl_envmap_save", "map");
-    require(path, "ibl_envmap_save", "path");
+    const char* fn = "ibl_envmap_save";
+    const auto map = live<EnvmapObject>(handle, fn, "map");
+    require(path, fn, "path");
+    require_writable_target(path, fs::file_type::regular, fn, "path");
     ibl::save_envmap(path, map->map, save_options_of(settings));
   });
 }
 
 ibl_status ibl_file_content_hash(const char* path, char* out, size_t size) {
   return guarded([&] {
-    require(path, "ibl_file_content_hash", "path");
-    require(out, "ibl_file_content_hash", "out");
-    copy_hash(ibl::file_content_hash(path), out, size, "ibl_file_content_hash");
+    const char* fn = "ibl_file_content_hash";
+    require(path, fn, "path");
+    require(out, fn, "out");
+    // Checked before the core opens it: /dev/zero would hash forever, a FIFO block.
+    require_regular_file(path, fn, "path");
+    copy_hash(ibl::file_content_hash(path), out, size, fn);
   });
 }
 
-ibl_status ibl_envmap_content_hash(const ibl_envmap* map, char* out, size_t size) {
+ibl_status ibl_envmap_content_hash(const ibl_envmap* handle, char* out, size_t size) {
   return guarded([&] {
-    require(map, "ibl_envmap_content_hash", "map");
+    const auto map = live<EnvmapObject>(handle, "ibl_envmap_content_hash", "map");
     copy_hash(ibl::map_content_hash(map->map), out, size, "ibl_envmap_content_hash");
   });
 }
@@ -496,26 +846,30 @@ void ibl_sun_settings_init(ibl_sun_settings* settings) {
   sun_fields(*settings, d, CoreToC{});
 }
 
-ibl_status ibl_analyze(const ibl_envmap* map, const ibl_sun_settings* settings,
+ibl_status ibl_analyze(const ibl_envmap* handle, const ibl_sun_settings* settings,
                        ibl_progress_fn progress, void* user_data, ibl_analysis** out_analysis) {
   clear_out(out_analysis);
   return guarded([&] {
-    require(map, "ibl_analyze", "map");
+    const auto map = live<EnvmapObject>(handle, "ibl_analyze", "map");
     require(out_analysis, "ibl_analyze", "out_analysis");
     const ibl_sun_settings c = settings_or_default<ibl_sun_settings, ibl_sun_settings_init>(settings);
+    // The core checks the rest; this one sizes a progress count (3 + max_regions) first.
+    require_at_most(c.max_regions, kMaxRegions, "ibl_analyze", "settings->max_regions");
     ibl::SunSettings s;
     sun_fields(c, s, CToCore{});
-    auto a = std::make_unique<ibl_analysis>();
+    auto a = std::make_shared<AnalysisObject>();
     a->analysis = ibl::analyze_sun(map->map, s, progress_of(progress, user_data));
-    *out_analysis = a.release();
+    *out_analysis = publish<AnalysisObject>(std::move(a));
   });
 }
 
-void ibl_analysis_free(ibl_analysis* analysis) { delete analysis; }
+void ibl_analysis_free(ibl_analysis* analysis) {
+  release<AnalysisObject>(analysis, "ibl_analysis_free", "analysis");
+}
 
-ibl_status ibl_analysis_get_sun(const ibl_analysis* analysis, ibl_sun_info* out) {
+ibl_status ibl_analysis_get_sun(const ibl_analysis* handle, ibl_sun_info* out) {
   return guarded([&] {
-    require(analysis, "ibl_analysis_get_sun", "analysis");
+    const auto analysis = live<AnalysisObject>(handle, "ibl_analysis_get_sun", "analysis");
     require(out, "ibl_analysis_get_sun", "out");
     const ibl::SunAnalysis& a = analysis->analysis;
     ibl_sun_info i{};
@@ -539,9 +893,9 @@ ibl_status ibl_analysis_get_sun(const ibl_analysis* analysis, ibl_sun_info* out)
   });
 }
 
-ibl_status ibl_analysis_region(const ibl_analysis* analysis, size_t index, ibl_region_info* out) {
+ibl_status ibl_analysis_region(const ibl_analysis* handle, size_t index, ibl_region_info* out) {
   return guarded([&] {
-    require(analysis, "ibl_analysis_region", "analysis");
+    const auto analysis = live<AnalysisObject>(handle, "ibl_analysis_region", "analysis");
     require(out, "ibl_analysis_region", "out");
     const ibl::SunAnalysis& a = analysis->analysis;
     if (index >= a.regions.size()) {
@@ -566,26 +920,28 @@ ibl_status ibl_analysis_region(const ibl_analysis* analysis, size_t index, ibl_r
   });
 }
 
-ibl_status ibl_analysis_residual(const ibl_analysis* analysis, ibl_envmap** out_map) {
+ibl_status ibl_analysis_residual(const ibl_analysis* handle, ibl_envmap** out_map) {
   clear_out(out_map);
   return guarded([&] {
-    require(analysis, "ibl_analysis_residual", "analysis");
+    const auto analysis = live<AnalysisObject>(handle, "ibl_analysis_residual", "analysis");
     require(out_map, "ibl_analysis_residual", "out_map");
-    auto m = std::make_unique<ibl_envmap>();
+    auto m = std::make_shared<EnvmapObject>();
     m->map = analysis->analysis.residual;
     m->report.path = "memory";
     m->report.format = "memory";
     m->report.pixel_type = "float";
     m->report.source_channels = 3;
-    *out_map = m.release();
+    *out_map = publish<EnvmapObject>(std::move(m));
   });
 }
 
-ibl_status ibl_analysis_write_residual(const ibl_analysis* analysis, const char* path,
+ibl_status ibl_analysis_write_residual(const ibl_analysis* handle, const char* path,
                                        const ibl_save_settings* settings) {
   return guarded([&] {
-    require(analysis, "ibl_analysis_write_residual", "analysis");
-    require(path, "ibl_analysis_write_residual", "path");
+    const char* fn = "ibl_analysis_write_residual";
+    const auto analysis = live<AnalysisObject>(handle, fn, "analysis");
+    require(path, fn, "path");
+    require_writable_target(path, fs::file_type::regular, fn, "path");
     ibl::save_envmap(path, analysis->analysis.residual, save_options_of(settings));
   });
 }
@@ -599,33 +955,35 @@ void ibl_prefilter_settings_init(ibl_prefilter_settings* settings) {
   prefilter_fields(*settings, d, CoreToC{});
 }
 
-ibl_status ibl_prefilter(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
+ibl_status ibl_prefilter(const ibl_envmap* handle, const ibl_lobe* lobes, size_t lobe_count,
                          const ibl_prefilter_settings* settings, ibl_progress_fn progress,
                          void* user_data, ibl_prefiltered_set** out_set) {
   clear_out(out_set);
   return guarded([&] {
-    require(map, "ibl_prefilter", "map");
+    const auto map = live<EnvmapObject>(handle, "ibl_prefilter", "map");
     require(out_set, "ibl_prefilter", "out_set");
     const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, "ibl_prefilter");
     const ibl::PrefilterSettings s = prefilter_settings_of(settings, "ibl_prefilter");
-    *out_set = new_set(ibl::prefilter(map->map, l, s, progress_of(progress, user_data))).release();
+    *out_set = publish<SetObject>(new_set(ibl::prefilter(map->map, l, s, progress_of(progress, user_data))));
   });
 }
 
-void ibl_prefiltered_set_free(ibl_prefiltered_set* set) { delete set; }
+void ibl_prefiltered_set_free(ibl_prefiltered_set* set) {
+  release<SetObject>(set, "ibl_prefiltered_set_free", "set");
+}
 
-ibl_status ibl_prefiltered_set_count(const ibl_prefiltered_set* set, size_t* out_count) {
+ibl_status ibl_prefiltered_set_count(const ibl_prefiltered_set* handle, size_t* out_count) {
   return guarded([&] {
-    require(set, "ibl_prefiltered_set_count", "set");
+    const auto set = live<SetObject>(handle, "ibl_prefiltered_set_count", "set");
     require(out_count, "ibl_prefiltered_set_count", "out_count");
     *out_count = set->maps.size();
   });
 }
 
-ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* set, size_t index,
+ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* handle, size_t index,
                                     ibl_prefiltered_info* out_info) {
   return guarded([&] {
-    require(set, "ibl_prefiltered_set_info", "set");
+    const auto set = live<SetObject>(handle, "ibl_prefiltered_set_info", "set");
     require(out_info, "ibl_prefiltered_set_info", "out_info");
     if (index >= set->maps.size()) {
       invalid("ibl_prefiltered_set_info: index " + std::to_string(index) + " of " +
@@ -654,10 +1012,10 @@ ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* set, size_t index
   });
 }
 
-ibl_status ibl_prefiltered_set_copy_pixels(const ibl_prefiltered_set* set, size_t index,
+ibl_status ibl_prefiltered_set_copy_pixels(const ibl_prefiltered_set* handle, size_t index,
                                            float* rgb, size_t capacity) {
   return guarded([&] {
-    require(set, "ibl_prefiltered_set_copy_pixels", "set");
+    const auto set = live<SetObject>(handle, "ibl_prefiltered_set_copy_pixels", "set");
     if (index >= set->maps.size()) {
       invalid("ibl_prefiltered_set_copy_pixels: index " + std::to_string(index) + " of " +
               std::to_string(set->maps.size()) + " maps");
@@ -675,7 +1033,7 @@ void ibl_write_settings_init(ibl_write_settings* settings) {
   settings->reuse = 0;
 }
 
-ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, size_t lobe_count,
+ibl_status ibl_prefilter_to_files(const ibl_envmap* handle, const ibl_lobe* lobes, size_t lobe_count,
                                   const ibl_prefilter_settings* settings, const char* dir,
                                   const ibl_write_settings* write_settings,
                                   ibl_progress_fn progress, void* user_data,
@@ -683,8 +1041,11 @@ ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, 
   clear_out(out_set);
   return guarded([&] {
     const char* fn = "ibl_prefilter_to_files";
-    require(map, fn, "map");
+    const auto map = live<EnvmapObject>(handle, fn, "map");
     require(dir, fn, "dir");
+    // The core reads an existing manifest and maps only once it has checked they are
+    // regular files; the folder itself is checked here.
+    require_writable_target(dir, fs::file_type::directory, fn, "dir");
     const std::vector<ibl::Lobe> l = lobes_of(lobes, lobe_count, fn);
     const ibl::PrefilterSettings s = prefilter_settings_of(settings, fn);
     const ibl_write_settings w = settings_or_default<ibl_write_settings, ibl_write_settings_init>(write_settings);
@@ -696,20 +1057,21 @@ ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lobe* lobes, 
     ibl::PrefilterSource src;
     if (w.source_path != nullptr) {
       src.path = w.source_path;
+      require_regular_file(src.path, fn, "write_settings->source_path");
       src.hash = ibl::file_content_hash(src.path);
     } else {
       src.path = map->report.path;
-      src.hash = source_hash_of(map);
+      src.hash = source_hash_of(*map, fn);
     }
     src.width = map->map.width();
     src.height = map->map.height();
     ibl::PrefilterFolderResult r =
         ibl::prefilter_into_folder(map->map, l, s, dir, src, o, progress_of(progress, user_data));
     if (out_set != nullptr) {
-      std::unique_ptr<ibl_prefiltered_set> set = new_set(std::move(r.maps));
+      std::shared_ptr<SetObject> set = new_set(std::move(r.maps));
       set->paths = std::move(r.paths);
       set->reused = std::move(r.reused);
-      *out_set = set.release();
+      *out_set = publish<SetObject>(std::move(set));
     }
   });
 }
@@ -771,18 +1133,21 @@ void ibl_catcher_settings_init(ibl_catcher_settings* settings) {
   catcher_fields(*settings, d, CoreToC{});
 }
 
-ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plane,
+ibl_status ibl_catcher_ratio(const ibl_analysis* handle, const ibl_plane* plane,
                              const ibl_scene* scene, const ibl_catcher_settings* settings,
                              const double* points, size_t point_count, float* out_rgb,
                              ibl_progress_fn progress, void* user_data) {
   return guarded([&] {
     const char* fn = "ibl_catcher_ratio";
-    require(analysis, fn, "analysis");
+    const auto analysis = live<AnalysisObject>(handle, fn, "analysis");
     require(plane, fn, "plane");
+    const ibl_catcher_settings c = settings_or_default<ibl_catcher_settings, ibl_catcher_settings_init>(settings);
+    require_at_most(c.sun_samples, kMaxPointSamples, fn, "settings->sun_samples");
+    require_at_most(c.env_samples, kMaxPointSamples, fn, "settings->env_samples");
+    require_at_most(static_cast<long long>(point_count), static_cast<long long>(kMaxPoints), fn, "point_count");
     if (point_count == 0) return;
     require(points, fn, "points");
     require(out_rgb, fn, "out_rgb");
-    const ibl_catcher_settings c = settings_or_default<ibl_catcher_settings, ibl_catcher_settings_init>(settings);
     ibl::CatcherSettings s;
     catcher_fields(c, s, CToCore{});
     const ibl::SunAnalysis& a = analysis->analysis;
@@ -802,17 +1167,19 @@ ibl_status ibl_catcher_ratio(const ibl_analysis* analysis, const ibl_plane* plan
   });
 }
 
-ibl_status ibl_sun_visibility(const ibl_analysis* analysis, const ibl_scene* scene,
+ibl_status ibl_sun_visibility(const ibl_analysis* handle, const ibl_scene* scene,
                               const double* normal, const double* points, size_t point_count,
                               int samples, uint32_t seed, double* out_visibility) {
   return guarded([&] {
     const char* fn = "ibl_sun_visibility";
-    require(analysis, fn, "analysis");
+    const auto analysis = live<AnalysisObject>(handle, fn, "analysis");
     require(normal, fn, "normal");
+    if (samples < 1) invalid(std::string(fn) + ": samples must be >= 1");
+    require_at_most(samples, kMaxPointSamples, fn, "samples");
+    require_at_most(static_cast<long long>(point_count), static_cast<long long>(kMaxPoints), fn, "point_count");
     if (point_count == 0) return;
     require(points, fn, "points");
     require(out_visibility, fn, "out_visibility");
-    if (samples < 1) invalid(std::string(fn) + ": samples must be >= 1");
     const ibl::SunAnalysis& a = analysis->analysis;
     const ibl::OcclusionFn occ = occlusion_of(scene, fn);
     const ibl::Vec3 n = vec_of(normal);

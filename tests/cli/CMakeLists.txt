@@ -37,3 +37,10 @@ add_test(NAME cli_prefilter
                  --ibl $<TARGET_FILE:ibl> --scratch ${CMAKE_CURRENT_BINARY_DIR}/prefilter_scratch)
 set_tests_properties(cli_prefilter PROPERTIES LABELS "cli" TIMEOUT 300
                      ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME cli_hostile_corpus
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.py
+                 --ibl $<TARGET_FILE:ibl> --data ${PROJECT_SOURCE_DIR}/tests/data/hostile
+                 --scratch ${CMAKE_CURRENT_BINARY_DIR}/hostile_scratch)
+set_tests_properties(cli_hostile_corpus PROPERTIES LABELS "cli" TIMEOUT 600
+                     ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)

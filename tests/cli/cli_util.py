@@ -39,7 +39,7 @@ def run_ibl(ibl, args, timeout=120, env=None):
     code below 128 and no sanitizer report."""
     full_env = dict(os.environ, **(env or {}))
     try:
-        p = subprocess.run([ibl] + list(args), capture_output=True, text=True, timeout=timeout,
+        p = subprocess.run([ibl] + list(args), capture_output=True, text=True, errors="replace", timeout=timeout,
                            env=full_env)
     except subprocess.TimeoutExpired:
         return None, "", "", f"timed out after {timeout} s"

@@ -67,7 +67,7 @@ def main():
     args = ap.parse_args()
     fail = Failures()
 
-    present = sorted(f for f in os.listdir(args.data) if f != "README.md")
+    present = sorted(f for f in os.listdir(args.data) if f not in ("README.md", "hostile"))
     fail.check(present == sorted(EXPECTED), f"corpus and test disagree: only in the folder "
                f"{sorted(set(present) - set(EXPECTED))}, only here {sorted(set(EXPECTED) - set(present))}")
 

@@ -14,8 +14,11 @@ set_tests_properties(plugin_c_api PROPERTIES LABELS "unit" TIMEOUT 120)
 
 # Negative and positive tests of the ABI against the core's own numbers (linked in as well,
 # statically: libibl_c.so keeps its copy local, so the two never mix).
-add_executable(plugin_tests ibl_c_test.cpp)
-target_link_libraries(plugin_tests PRIVATE ibl_c ibl_core GTest::gtest_main Threads::Threads)
+# ibl_c_safety_test.cpp: the ABI against misuse (bad handles, short buffers, special files,
+# INT_MAX counts, stderr); OpenImageIO reads raw file pixels to feed the from-pixels path.
+add_executable(plugin_tests ibl_c_test.cpp ibl_c_safety_test.cpp)
+target_link_libraries(plugin_tests PRIVATE ibl_c ibl_core GTest::gtest_main Threads::Threads
+                      OpenImageIO::OpenImageIO)
 target_compile_definitions(plugin_tests PRIVATE
   IBL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   IBL_TEST_OUTPUT_DIR="${PLUGIN_TEST_OUTPUT}/gtest")

@@ -143,6 +143,15 @@ int main(int argc, char** argv) {
     ibl_envmap_free(tiny);
     CHECK(ibl_envmap_from_pixels(0, 1, one, IBL_CONVENTION_BLENDER, &tiny) == IBL_ERROR_BAD_SIZE);
     CHECK(tiny == NULL);
+    /* The sized entry point: a buffer shorter than the size is refused, not read past. */
+    CHECK(ibl_envmap_from_pixels_checked(1, 1, one, 2, NULL, &tiny) == IBL_ERROR_BUFFER_TOO_SMALL);
+    CHECK(tiny == NULL);
+    CHECK(ibl_envmap_from_pixels_checked(1, 1, one, 3, &load, &tiny) == IBL_OK);
+    ibl_envmap_free(tiny);
+    /* A freed handle is refused by name, and a second free only records it. */
+    CHECK(ibl_envmap_copy_pixels(tiny, small, 3) == IBL_ERROR_INVALID_HANDLE);
+    ibl_envmap_free(tiny);
+    CHECK(ibl_last_error_code() == IBL_ERROR_INVALID_HANDLE);
   }
 
   /* Analysis of the sky: its sun at 35 deg elevation, 60 deg azimuth. */

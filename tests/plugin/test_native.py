@@ -6,6 +6,7 @@ With --ibl, the manifest the plugin writes is compared with the one `ibl prefilt
 Exits 0 when every test passes (unittest's report on stderr).
 """
 import argparse
+import ctypes
 import importlib.util
 import math
 import os
@@ -44,7 +45,8 @@ def read_json(path):
 
 def without_timings(o):
     if isinstance(o, dict):
-        return {k: without_timings(v) for k, v in o.items() if k != "seconds"}
+        # The files' hashes differ with the clock too: OpenEXR's header holds a DateTime.
+        return {k: without_timings(v) for k, v in o.items() if k not in ("seconds", "file_hash_fnv1a64")}
     if isinstance(o, list):
         return [without_timings(x) for x in o]
     return o
@@ -235,6 +237,49 @@ class TestMaps(Base):
         with self.assertRaises(native.IblError) as cm:
             self.lib.map_from_pixels(1, 1, [0.0, float("nan"), 0.0])
         self.assertEqual(cm.exception.code, 8)
+
+
+class TestMisuse(Base):
+    """The ABI through ctypes as a careless host would call it: freed and foreign handles,
+    special files. Nothing may crash the interpreter; each is an error with a message."""
+
+    def test_double_free_and_use_after_free(self):
+        c = self.lib._c
+        m = self.lib.make_sky(8)
+        ptr = m._ptr
+        m.close()
+        c.ibl_envmap_free(ptr)  # a second free: recorded, not a crash
+        self.assertEqual(c.ibl_last_error_code(), 15)
+        self.assertIn("ibl_envmap_free: map is not a live ibl_envmap handle", native._text(c.ibl_last_error()))
+        info = native._EnvmapInfo()
+        self.assertEqual(c.ibl_envmap_get_info(ptr, ctypes.byref(info)), 15)
+        self.assertIn("has been freed", native._text(c.ibl_last_error()))
+        # A pointer the library never made, and one of the wrong type.
+        junk = ctypes.cast(ctypes.c_void_p(0xDEADBEEF), native._ENVMAP)
+        self.assertEqual(c.ibl_envmap_get_info(junk, ctypes.byref(info)), 15)
+        self.assertIn("never made", native._text(c.ibl_last_error()))
+        with self.lib.make_sky(8) as sky, self.lib.analyze(sky) as a:
+            as_map = ctypes.cast(a._ptr, native._ENVMAP)
+            self.assertEqual(c.ibl_envmap_get_info(as_map, ctypes.byref(info)), 15)
+            self.assertIn("it is a live ibl_analysis handle", native._text(c.ibl_last_error()))
+
+    def test_hash_of_special_files_is_refused_at_once(self):
+        d = scratch("special")
+        fifo = os.path.join(d, "fifo")
+        os.mkfifo(fifo)
+        for path in ("/dev/zero", fifo, d):
+            with self.assertRaises(native.IblError, msg=path) as cm:
+                self.lib.file_content_hash(path)
+            self.assertEqual(cm.exception.code, 3, path)
+            self.assertIn(path, str(cm.exception))
+
+    def test_from_pixels_checked(self):
+        c = self.lib._c
+        out = native._ENVMAP()
+        buf = (ctypes.c_float * 5)(1, 2, 3, 4, 5)
+        self.assertEqual(c.ibl_envmap_from_pixels_checked(2, 1, buf, 5, None, ctypes.byref(out)), 14)
+        self.assertIn("holds 5 floats", native._text(c.ibl_last_error()))
+        self.assertFalse(out)
 
 
 class TestAnalyze(Base):

@@ -18,6 +18,11 @@ struct LoadOptions {
   // Refuse, before allocating, images with more pixels than this. The default allows
   // 16384 x 8192 (1.5 GiB as float RGB).
   std::int64_t max_pixels = std::int64_t{16384} * 8192;
+  // An equirectangular map is 2:1. Other aspects load with a warning, but one more than 8
+  // times off (wider than 16:1 or taller than 1:4, such as a 4097 x 1 strip) is refused
+  // (kBadSize) unless this is set: it is not a panorama, and its few rows made the prefilter's
+  // work unbounded.
+  bool any_aspect = false;
   // How the file's pixels map to directions. Files we write are always Blender's.
   Convention convention = Convention::kBlender;
 };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ibl/error.h"
+#include "ibl/input_file.h"
 
 namespace ibl {
 
@@ -32,15 +33,15 @@ std::string hex(std::uint64_t h) {
 }  // namespace
 
 std::string file_content_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kFileNotFound, "'" + path + "': cannot open to hash it");
+  // Only a regular file: /dev/zero or a FIFO would be hashed for ever or block.
+  InputFile in(path, -1, "file to hash");
   std::uint64_t h = kFnvOffset;
-  std::vector<char> buf(1 << 16);
-  while (in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    h = fnv1a(h, reinterpret_cast<const unsigned char*>(buf.data()), static_cast<std::size_t>(in.gcount()));
+  std::vector<unsigned char> buf(1 << 16);
+  for (;;) {
+    const std::size_t n = in.read(buf.data(), buf.size());
+    if (n == 0) break;
+    h = fnv1a(h, buf.data(), n);
   }
-  if (in.bad()) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': read error while hashing");
   return hex(h);
 }
 

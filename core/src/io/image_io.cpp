@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -20,6 +21,7 @@
 #include "ibl/atomic_file.h"
 #include "ibl/error.h"
 #include "fd_write_proxy.h"
+#include "png_precheck.h"
 
 namespace fs = std::filesystem;
 
@@ -46,6 +48,8 @@ std::string oiio_error(OIIO::ImageInput* in) {
   const std::string global = OIIO::geterror();
   if (msg.empty()) msg = global;
   while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+  // One line: OpenImageIO joins several errors with newlines.
+  for (std::size_t i = msg.find('\n'); i != std::string::npos; i = msg.find('\n', i)) msg.replace(i, 1, "; ");
   return msg.empty() ? "no detail given by OpenImageIO" : msg;
 }
 
@@ -115,7 +119,7 @@ const ImageFormat* format_of_magic(const unsigned char* b, std::size_t n) {
   return nullptr;
 }
 
-std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
+std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64_t max_pixels) {
   unsigned char magic[16] = {};
   std::size_t n = 0;
   {
@@ -129,6 +133,9 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
                 quoted(path) + ": not a readable image (its first bytes are not those of an OpenEXR, "
                                "Radiance HDR, PNG, TIFF or JPEG file)");
   }
+  // libpng prints its fatal errors to stderr from inside OpenImageIO (png_precheck.h says
+  // why); a PNG that would make it print is refused before libpng sees it.
+  if (std::strcmp(format->reader, "png") == 0) precheck_png(path, max_pixels);
   // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
   // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
   // after dropping alpha. Ask for the colour as stored.
@@ -168,6 +175,13 @@ void check_spec(const std::string& path, const OIIO::ImageSpec& spec, const Load
                 quoted(path) + ": " + std::to_string(spec.width) + "x" +
                     std::to_string(spec.height) + " is over the pixel budget of " +
                     std::to_string(options.max_pixels) + " pixels");
+  }
+  const double aspect = static_cast<double>(spec.width) / spec.height;
+  if (!options.any_aspect && (aspect > 16.0 || aspect < 0.25)) {
+    throw Error(ErrorCode::kBadSize, quoted(path) + ": aspect is " + std::to_string(spec.width) + "x" +
+                                         std::to_string(spec.height) +
+                                         ", far from the 2:1 of an equirectangular panorama "
+                                         "(ask to load any aspect to read it anyway)");
   }
   if (spec.width != 2 * spec.height) {
     report.warnings.push_back(quoted(path) + ": aspect is " + std::to_string(spec.width) +
@@ -281,6 +295,9 @@ void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int us
       v = srgb_to_linear(v);
     }
   }
+  if (nonfinite == 0 && std::all_of(out, out + n, [](float v) { return v == 0.0f; })) {
+    report.warnings.push_back(quoted(path) + ": every texel is 0 (the map holds no light)");
+  }
   // A grey image counts each bad value once per replicated channel; report per source value.
   if (used == 1) {
     nonfinite /= 3;
@@ -311,7 +328,7 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   LoadReport& report = result.report;
   report.path = path;
   check_file(path);
-  const std::unique_ptr<OIIO::ImageInput> in = open_image(path);
+  const std::unique_ptr<OIIO::ImageInput> in = open_image(path, options.max_pixels);
   const OIIO::ImageSpec spec = in->spec();
   report.format = in->format_name();
   report.pixel_type = spec.format.c_str();

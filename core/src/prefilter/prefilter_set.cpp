@@ -10,6 +10,7 @@
 #include "ibl/atomic_file.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
+#include "ibl/input_file.h"
 
 namespace fs = std::filesystem;
 
@@ -420,19 +421,11 @@ AccuracyReport ManifestMap::report() const {
 
 PrefilterManifest read_prefilter_manifest(const std::string& dir) {
   const std::string path = prefilter_manifest_path(dir);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(ErrorCode::kFileNotFound, quoted(path) + ": no such file");
-  if (!fs::is_regular_file(path, ec)) {
-    throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": not a regular file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": cannot open it");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw Error(ErrorCode::kFileUnreadable, quoted(path) + ": read error");
+  // A manifest is a few KB per map; 16 MB is far beyond any real one.
+  const std::string text = read_input_file(path, std::int64_t{16} << 20, "prefilter manifest");
 
   // Parse without exceptions: a parse error is the file's fault, not an internal one.
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) corrupt(path, "not JSON");
   PrefilterManifest m;
   const nlohmann::json& src = field(j, "source", path);

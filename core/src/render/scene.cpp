@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "ibl/error.h"
+#include "ibl/lobe.h"
 
 namespace ibl {
 
@@ -71,6 +72,10 @@ void Scene::validate() const {
       bad("material '" + m.name + "': colours must be finite and >= 0");
     }
     if (!(m.exponent >= 0)) bad("material '" + m.name + "': exponent must be >= 0 (or \"mirror\")");
+    if (!m.is_mirror() && m.exponent > kMaxPhongExponent) {
+      bad("material '" + m.name + "': exponent " + std::to_string(m.exponent) +
+          " is above the limit 1e7 (use \"mirror\")");
+    }
     if (!(m.mix >= 0 && m.mix <= 1)) bad("material '" + m.name + "': mix must be in [0, 1]");
   }
   for (const SceneObject& o : objects) {

@@ -10,6 +10,7 @@
 
 #include "render/display.h"
 #include "ibl/error.h"
+#include "ibl/input_file.h"
 #include "ibl/limits.h"
 #include "render/mandelbulb.h"
 #include "render/mesh.h"
@@ -306,24 +307,9 @@ Scene parse_scene(const std::string& text, const std::string& origin, const std:
 }
 
 Scene load_scene(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(ErrorCode::kFileNotFound, "'" + path + "': no such file");
-  if (!fs::is_regular_file(path, ec)) {
-    throw Error(ErrorCode::kFileUnreadable, "'" + path + "': not a regular file");
-  }
-  const std::uintmax_t bytes = fs::file_size(path, ec);
-  if (!ec && bytes > static_cast<std::uintmax_t>(kMaxSceneFileBytes)) {
-    throw Error(ErrorCode::kTooLarge, "'" + path + "': " + std::to_string(bytes) +
-                                          " bytes, over the limit of " + std::to_string(kMaxSceneFileBytes) +
-                                          " bytes for a scene file (put large meshes in OBJ files)");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(ErrorCode::kFileUnreadable, "'" + path + "': read error");
+  const std::string text = read_input_file(path, kMaxSceneFileBytes, "scene file");
   const fs::path parent = fs::path(path).parent_path();
-  return parse_scene(ss.str(), path, parent.empty() ? "." : parent.string());
+  return parse_scene(text, path, parent.empty() ? "." : parent.string());
 }
 
 }  // namespace ibl

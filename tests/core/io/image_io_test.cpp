@@ -329,7 +329,8 @@ TEST(LoadCorpus, EveryFileInTheFolderIsCovered) {
       "grey_alpha2.exr", "rgba4.exr",      "half.exr",         "rgbe.hdr",       "srgb8.png",
       "srgb16.png",     "rgba8.png",       "nan.exr",          "inf.exr",        "negative.exr",
       "truncated.exr",  "truncated.hdr",   "lying_header.exr", "huge_header.exr", "cut_header.exr",
-      "empty.exr",      "text.hdr"};
+      "empty.exr",      "text.hdr",
+      "hostile"};  // the hostile corpus, checked by tests/cli/test_hostile.py
   EXPECT_EQ(folder_listing(IBL_TEST_DATA_DIR), covered);
 }
 
