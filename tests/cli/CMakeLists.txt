@@ -44,3 +44,11 @@ add_test(NAME cli_hostile_corpus
                  --scratch ${CMAKE_CURRENT_BINARY_DIR}/hostile_scratch)
 set_tests_properties(cli_hostile_corpus PROPERTIES LABELS "cli" TIMEOUT 600
                      ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME cli_interrupt_and_full_disk
+         COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_interrupt.py
+                 --ibl $<TARGET_FILE:ibl> --map ${IBL_BLENDER_WORLD_DIR}/studio.exr
+                 --scratch ${CMAKE_CURRENT_BINARY_DIR}/interrupt_scratch)
+set_tests_properties(cli_interrupt_and_full_disk PROPERTIES
+                     LABELS "cli;blender-data" SKIP_RETURN_CODE 77 TIMEOUT 900
+                     ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
