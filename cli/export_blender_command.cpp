@@ -60,9 +60,11 @@ void run_export_blender(const ExportBlenderArgs& a) {
     throw ibl::Error(ibl::ErrorCode::kInvalidArgument,
                      "'" + a.scene + "': environment.map: unknown built-in map '" + map + "'");
   } else {
-    std::error_code ec;
-    if (!fs::exists(map, ec)) {
-      throw ibl::Error(ibl::ErrorCode::kFileNotFound, "'" + map + "': no such file (the scene's environment.map)");
+    // The script would hand Blender whatever is there: check it is an image first.
+    try {
+      ibl::check_image_file(map);
+    } catch (const ibl::Error& e) {
+      throw ibl::Error(e.code(), std::string(e.what()) + " (the environment.map of '" + a.scene + "')");
     }
   }
   st.map_path = fs::absolute(map).string();

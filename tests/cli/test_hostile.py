@@ -147,6 +147,16 @@ def main():
         path = os.path.join(a.data, name)
         check(a.ibl, command(kind, path, out), named[0] if named else path, want, words, out, fail, name)
 
+    # The exporters hand the map to another program: they must refuse what render refuses.
+    for name in ("scene_map_missing.json", "scene_map_is_folder.json", "scene_map_is_scene.json",
+                 "scene_map_is_zeros.json", "scene_intensity_1e38.json", "obj_scale_1e308.json"):
+        kind, want, words, *named = CORPUS[name]
+        path = os.path.join(a.data, name)
+        check(a.ibl, ["export-blender", path, "-o", os.path.join(out, "b.py")], named[0] if named else path,
+              1, None, out, fail, "export-blender " + name)
+        check(a.ibl, ["export-pov", path, "-o", out], named[0] if named else path, 1, None, out, fail,
+              "export-pov " + name)
+
     s = a.scratch
     # Made here: what a repository cannot hold.
     os.mkfifo(os.path.join(s, "fifo.exr"))
@@ -200,7 +210,7 @@ def main():
     p = subprocess.run([a.ibl, "analyze", raw, "-o", os.path.join(s.encode(), b"an")], capture_output=True, timeout=60)
     fail.check(p.returncode == 0, f"analyze of a non-UTF-8 name: exit {p.returncode}: {p.stderr[:300]!r}")
 
-    total = len(CORPUS) + len(cases) + 2
+    total = len(CORPUS) + len(cases) + 2 + 12
     print(f"{total} hostile cases")
     return fail.finish("hostile inputs")
 

@@ -51,6 +51,11 @@ struct LoadedMap {
 // (kNonFinite, unless replace_nonfinite). Negative values are clamped to 0 and counted.
 LoadedMap load_envmap(const std::string& path, const LoadOptions& options = {});
 
+// The cheap part of load_envmap's checks, for callers that hand the file to another program
+// (the Blender and POV-Ray exporters): a regular, non-empty file starting like one of the
+// image formats read. Throws the same errors.
+void check_image_file(const std::string& path);
+
 // The largest radiance a map may hold: 1e20 leaves float sums over a 16k map (2^27 texels
 // times 4 pi) and squared errors far from overflow, while the brightest real sun in a linear
 // HDR is below 1e10. Larger values are treated as Inf by load_envmap().

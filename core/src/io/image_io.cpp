@@ -322,6 +322,18 @@ void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int us
 
 }  // namespace
 
+void check_image_file(const std::string& path) {
+  check_file(path);
+  unsigned char magic[16] = {};
+  std::ifstream f(path, std::ios::binary);
+  f.read(reinterpret_cast<char*>(magic), sizeof magic);
+  if (!format_of_magic(magic, static_cast<std::size_t>(f.gcount()))) {
+    throw Error(ErrorCode::kNotAnImage,
+                quoted(path) + ": not a readable image (its first bytes are not those of an OpenEXR, "
+                               "Radiance HDR, PNG, TIFF or JPEG file)");
+  }
+}
+
 // Validate the file, open it, validate the header, read the colour channels, convert.
 LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   LoadedMap result;

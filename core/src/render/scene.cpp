@@ -60,7 +60,9 @@ void Scene::validate() const {
   if (!std::isfinite(environment.rotation)) bad("environment: non-finite rotation");
   if (!(environment.intensity >= 0) || !std::isfinite(environment.intensity) ||
       environment.intensity > kMaxEnvironmentIntensity) {
-    bad("environment: intensity must be in [0, 1e12], got " + std::to_string(environment.intensity));
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", environment.intensity);
+    bad(std::string("environment: intensity must be in [0, 1e12], got ") + buf);
   }
   if (objects.size() > static_cast<std::size_t>(kMaxSceneObjects)) {
     bad("objects: " + std::to_string(objects.size()) + " objects, over the limit of " +
@@ -73,8 +75,9 @@ void Scene::validate() const {
     }
     if (!(m.exponent >= 0)) bad("material '" + m.name + "': exponent must be >= 0 (or \"mirror\")");
     if (!m.is_mirror() && m.exponent > kMaxPhongExponent) {
-      bad("material '" + m.name + "': exponent " + std::to_string(m.exponent) +
-          " is above the limit 1e7 (use \"mirror\")");
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", m.exponent);
+      bad("material '" + m.name + "': exponent " + buf + " is above the limit 1e7 (use \"mirror\")");
     }
     if (!(m.mix >= 0 && m.mix <= 1)) bad("material '" + m.name + "': mix must be in [0, 1]");
   }
