@@ -15,10 +15,20 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(IBL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IBL_BUILD_TESTS "Build the test suite" ON)
 option(IBL_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only, in a build folder of their own;
+# such a build makes only the core and the harnesses.
+option(IBL_FUZZ "Build the libFuzzer harnesses only (clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(IBL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(IBL_FUZZ)
+  # Coverage instrumentation on the core and libibl_c.so, so that libFuzzer is guided by our
+  # code's branches; libFuzzer's main is linked into each harness (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -41,6 +51,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+if(IBL_FUZZ)
+  # The core and the C ABI library are what is fuzzed: stop after the harnesses.
+  add_subdirectory(plugin)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(cli)
 # The C ABI shared library and the Blender addon zip.
 add_subdirectory(plugin)
