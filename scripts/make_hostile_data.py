@@ -125,6 +125,9 @@ def main():
     write_image(p("strip_4097x1.exr"), np.ones((1, 4097, 3), np.float32))
     write_image(p("tall_1x64.exr"), np.ones((64, 1, 3), np.float32))
     write_image(p("all_nan.exr"), np.full((8, 16, 3), np.nan, np.float32))
+    # A header attribute declaring 2 GB (found by fuzzing: OpenEXR allocated it).
+    write_bytes(p("exr_2gb_attribute.exr"), b"\x76\x2f\x31\x01\x02\x00\x00\x00capDate\0string\0" +
+                struct.pack("<i", 0x7FFFFFF0) + b"xyz")
     write_bytes(p("exr_magic_only.exr"), b"\x76\x2f\x31\x01\x02\x00\x00\x00")
 
     # --- scenes -----------------------------------------------------------------------------

@@ -33,6 +33,7 @@ CORPUS = {
     "zeros.bin": ("info", 1, "not a readable image"),
     "random_bytes.hdr": ("info", 1, "not a readable image"),
     "exr_magic_only.exr": ("info", 1, "damaged OpenEXR"),
+    "exr_2gb_attribute.exr": ("info", 1, "declares 2147483632 bytes"),
     "flt_max.exr": ("info", 1, "overflowing"),
     "above_1e20.exr": ("info", 1, "overflowing"),
     "all_nan.exr": ("info", 1, "NaN"),

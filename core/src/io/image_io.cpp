@@ -21,6 +21,7 @@
 #include "ibl/atomic_file.h"
 #include "ibl/error.h"
 #include "fd_write_proxy.h"
+#include "exr_precheck.h"
 #include "png_precheck.h"
 
 namespace fs = std::filesystem;
@@ -136,6 +137,8 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64
   // libpng prints its fatal errors to stderr from inside OpenImageIO (png_precheck.h says
   // why); a PNG that would make it print is refused before libpng sees it.
   if (std::strcmp(format->reader, "png") == 0) precheck_png(path, max_pixels);
+  // OpenEXR allocates each header attribute at the size the file declares (exr_precheck.h).
+  if (std::strcmp(format->reader, "openexr") == 0) precheck_exr_header(path);
   // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
   // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
   // after dropping alpha. Ask for the colour as stored.

@@ -145,9 +145,14 @@ Excess measure_excess(const EnvMap& map, const Grid& g, const Fill& fill, Measur
   m.fill.reserve(m.texels.size());
   for (std::size_t i : m.texels) {
     const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
-    const Rgb f = fill.at(g.dir(i));  // rounded to float: what the residual will hold
-    m.fill.push_back(f);
     const Rgb l = map.at(x, y);
+    // Rounded to float: what the residual will hold. Never above the texel's own value in any
+    // channel: where a channel is below the fitted fill (a green sun over a blue sky), the sun
+    // carries none of it there, and a fill above it would make E negative and the residual
+    // brighter than the input in that channel (found by fuzzing: E = (-0.003, 148.8, -0.030)).
+    Rgb f = fill.at(g.dir(i));
+    for (int k = 0; k < 3; ++k) f[k] = std::clamp(f[k], 0.0f, l[k]);
+    m.fill.push_back(f);
     double e[3];
     for (int k = 0; k < 3; ++k) {
       e[k] = static_cast<double>(l[k]) - static_cast<double>(f[k]);

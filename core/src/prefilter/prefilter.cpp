@@ -199,6 +199,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
     rep.height = src.height();
     rep.source_width = src.width();
     rep.detail = "the source map itself";
+    // The peak the report promises for every map (found by fuzzing the C ABI: it was 0).
+    rep.peak = peak_luminance(result.map);
     rep.seconds = since(t0);
     set_row_means(result.map, rep);
     return result;

@@ -151,6 +151,27 @@ TEST(Sun, ResidualPlusSunIsTheInput) {
   }
 }
 
+// A sun of one colour over a sky of another (found by fuzzing the C ABI): a green texel of 5000
+// in a uniform (0.1, 0.2, 1) sky. The fill under it must not exceed its red and blue, or E_sun
+// goes negative there and the residual gains power; every channel of E >= 0, and the residual
+// plus the sun is still the input.
+TEST(Sun, GreenSunOverABlueSkyHasNoNegativeChannel) {
+  EnvMap map(32, 16);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 32; ++x) map.set(x, y, Rgb(0.1f, 0.2f, 1.0f));
+  map.set(10, 5, Rgb(0.0f, 5000.0f, 0.0f));
+  const SunAnalysis a = analyze_sun(map);
+  ASSERT_FALSE(a.regions.empty());
+  const auto in = power(map), res = power(a.residual);
+  for (const auto& r : a.regions) {
+    for (int k = 0; k < 3; ++k) EXPECT_GE(r.light.irradiance[k], 0.0f) << "channel " << k;
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(res[k], in[k] * (1 + 1e-6)) << "channel " << k;
+    if (a.has_sun) EXPECT_NEAR(res[k] + a.sun.irradiance[k], in[k], 1e-5 * in[k]) << "channel " << k;
+  }
+}
+
 TEST(Sun, NoSunOnSmoothMaps) {
   const int w = 512, h = 256;
   EnvMap half(w, h), gradient(w, h), black(w, h);

@@ -45,6 +45,10 @@ TEST(Prefilter, FurnaceEveryMethodExponentAndSize) {
             for (int k = 0; k < 3; ++k) dev = std::max(dev, std::fabs(pm.map.at(x, y)[k] / c[k] - 1.0));
         // Float rounding of the normalised sums: measured at most 3.6e-7 (3 ulps).
         ASSERT_LE(dev, 1e-6) << method_name(method) << " " << pm.lobe.name() << " width " << width;
+        // The report's peak is the map's largest luminance (Rec. 709 weights), the mirror's
+        // included (fuzzing found it 0 there).
+        EXPECT_NEAR(pm.report.peak, 0.2126 * 0.5 + 0.7152 * 1.0 + 0.0722 * 2.0, 1e-5)
+            << method_name(method) << " " << pm.lobe.name();
       }
     }
   }

@@ -1,0 +1,75 @@
+#include "exr_precheck.h"
+
+#include <cstdint>
+#include <fstream>
+
+#include "ibl/error.h"
+
+namespace ibl {
+
+namespace {
+
+[[noreturn]] void refuse(const std::string& path, const std::string& why) {
+  throw Error(ErrorCode::kNotAnImage, "'" + path + "': not a readable image (a damaged OpenEXR header: " + why + ")");
+}
+
+// A null-terminated string of at most 255 bytes (the format allows 31, or 255 with the
+// long-names flag); an empty one ends a header. Returns false at the end of the file.
+bool read_name(std::ifstream& in, std::string& out) {
+  out.clear();
+  for (int i = 0; i < 256; ++i) {
+    const int c = in.get();
+    if (c == std::char_traits<char>::eof()) return false;
+    if (c == 0) return true;
+    out.push_back(static_cast<char>(c));
+  }
+  out.push_back('?');  // too long: the caller refuses it
+  return true;
+}
+
+}  // namespace
+
+void precheck_exr_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::int64_t file_size = static_cast<std::int64_t>(in.tellg());
+  in.seekg(8);  // the magic number and the version field
+  unsigned char version[4] = {};
+  {
+    std::ifstream v(path, std::ios::binary);
+    v.seekg(4);
+    v.read(reinterpret_cast<char*>(version), 4);
+  }
+  const bool multipart = (version[1] & 0x10) != 0;  // bit 12 of the version field
+  // One header, or (multi-part) headers until an empty one.
+  for (int part = 0; part < 1 << 16; ++part) {
+    int attributes = 0;
+    for (;;) {
+      std::string name, type;
+      if (!read_name(in, name)) refuse(path, "the header ends early");
+      if (name.empty()) break;  // the end of this header
+      if (name.size() > 255) refuse(path, "an attribute name longer than 255 bytes");
+      if (!read_name(in, type) || type.empty() || type.size() > 255) {
+        refuse(path, "attribute '" + name + "' has no valid type");
+      }
+      unsigned char b[4];
+      if (!in.read(reinterpret_cast<char*>(b), 4)) refuse(path, "attribute '" + name + "' has no size");
+      const std::int32_t size = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
+                                                          static_cast<std::uint32_t>(b[1]) << 8 |
+                                                          static_cast<std::uint32_t>(b[2]) << 16 |
+                                                          static_cast<std::uint32_t>(b[3]) << 24);
+      const std::int64_t left = file_size - static_cast<std::int64_t>(in.tellg());
+      if (size < 0 || size > left) {
+        refuse(path, "attribute '" + name + "' declares " + std::to_string(size) + " bytes, but " +
+                         std::to_string(left) + " are left in the file");
+      }
+      in.seekg(size, std::ios::cur);
+      ++attributes;
+    }
+    if (!multipart) return;
+    if (attributes == 0) return;  // the empty header that ends a multi-part file's headers
+  }
+  refuse(path, "too many parts");
+}
+
+}  // namespace ibl
