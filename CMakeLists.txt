@@ -16,7 +16,7 @@ option(IBL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(IBL_BUILD_TESTS "Build the test suite" ON)
 option(IBL_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only, in a build folder of their own;
-# such a build makes only the core and the harnesses.
+# such a build makes only the core, libibl_c.so and the harnesses.
 option(IBL_FUZZ "Build the libFuzzer harnesses only (clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
