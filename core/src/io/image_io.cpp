@@ -363,9 +363,13 @@ namespace {
 void write_image(AtomicFile& file, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
                  const void* pixels) {
   const std::string& path = file.destination();
+  // The proxy is declared first so it outlives the writer: when a write fails, the writer is
+  // destroyed during unwinding, and OpenEXR's OutputFile destructor still asks the stream for its
+  // position (tellp) to finish the offset table. With the proxy gone first, that was a use after
+  // free (AddressSanitizer: SEGV in OpenEXROutputStream::tellp on a full disk).
+  FdWriteProxy proxy(file.fd(), file.temporary_path());
   auto out = OIIO::ImageOutput::create(path);
   if (!out) file.fail("no writer for this format (" + OIIO::geterror() + ")");
-  FdWriteProxy proxy(file.fd(), file.temporary_path());
   auto fail = [&](const std::string& what) {
     std::string detail = proxy.failure();
     if (detail.empty()) detail = out->geterror();
