@@ -582,79 +582,37 @@ std::shared_ptr<SetObject> new_set(std::vector<ibl::PrefilteredMap> maps) {
   return set;
 }
 
-// A map from the caller's pixels under the file loader's rules (core/src/io/image_io.cpp,
-// check_spec() and convert_values()), so a map given as pixels and the same pixels read
-// from a file agree: size checked and the pixel budget applied before allocating; NaN, Inf
-// and values above ibl::kMaxRadiance refused unless replace_nonfinite (then 0, counted);
-// subnormal values flushed to 0; negative values clamped to 0 and counted; each with the
-// loader's text, and a warning for an aspect other than 2:1. The core keeps these rules
-// private to its loader, so they are restated here; the tests
-// (CApiFromPixels.NegativeAndNonFiniteAsTheLoader) hold the two to the same result.
+// A map from the caller's pixels under the file loader's rules (ibl::envmap_from_pixels), so
+// a map given as pixels and the same pixels read from a file agree. The size is checked first
+// (a huge size is kTooLarge whatever the buffer), then the buffer, so that a short one has
+// this ABI's own status.
 std::shared_ptr<EnvmapObject> map_from_pixels(int width, int height, const float* rgb, size_t float_count,
                                               const ibl_load_settings& settings, const char* function) {
   require(rgb, function, "rgb");
-  if (width <= 0 || height <= 0) {
-    throw Error(ErrorCode::kBadSize, std::string(function) + ": size " + std::to_string(width) + " x " +
-                                         std::to_string(height) + " is not positive");
-  }
   if (settings.max_pixels <= 0) invalid(std::string(function) + ": settings->max_pixels must be > 0");
-  const ibl::Convention conv = convention_of(settings.convention, function);
-  const std::int64_t pixels = std::int64_t{width} * height;  // < 2^62: no overflow
-  if (pixels > settings.max_pixels) {
-    throw Error(ErrorCode::kTooLarge, std::string(function) + ": " + std::to_string(width) + "x" +
-                                          std::to_string(height) + " is over the pixel budget of " +
-                                          std::to_string(settings.max_pixels) + " pixels");
-  }
-  // Within the budget, and size_t is at least as wide as the budget's product here.
-  const size_t need = 3 * static_cast<size_t>(pixels);
-  if (float_count < need) {
-    throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
-                std::string(function) + ": the buffer holds " + std::to_string(float_count) +
-                    " floats; " + std::to_string(width) + " x " + std::to_string(height) + " x 3 needs " +
-                    std::to_string(need));
-  }
-  auto m = std::make_shared<EnvmapObject>();
-  m->report.path = "memory";
-  m->report.format = "memory";
-  m->report.pixel_type = "float";
-  m->report.source_channels = 3;
-  const std::string name = in_quotes(m->report.path);
-  if (width != 2 * height) {
-    m->report.warnings.push_back(name + ": aspect is " + std::to_string(width) + "x" + std::to_string(height) +
-                                 ", not 2:1; read as equirectangular anyway");
-  }
-  ibl::EnvMap map(width, height, conv);
-  float* out = map.data();
-  std::int64_t nonfinite = 0;
-  std::int64_t negative = 0;
-  for (size_t i = 0; i < need; ++i) {
-    const float v = rgb[i];
-    if (!std::isfinite(v) || v > ibl::kMaxRadiance) {
-      ++nonfinite;
-      out[i] = 0.0f;
-    } else if (std::fpclassify(v) == FP_SUBNORMAL) {
-      out[i] = 0.0f;  // as the loader: not counted
-    } else if (v < 0.0f) {
-      ++negative;
-      out[i] = 0.0f;
-    } else {
-      out[i] = v;
+  ibl::LoadOptions options;
+  options.convention = convention_of(settings.convention, function);
+  options.max_pixels = settings.max_pixels;
+  options.replace_nonfinite = settings.replace_nonfinite != 0;
+  const std::string name = "memory";
+  try {
+    ibl::check_envmap_size(name, width, height, options, nullptr);
+    const size_t need = 3 * static_cast<size_t>(std::int64_t{width} * height);
+    if (float_count < need) {
+      throw Error(static_cast<ErrorCode>(IBL_ERROR_BUFFER_TOO_SMALL),
+                  in_quotes(name) + ": the buffer holds " + std::to_string(float_count) + " floats; " +
+                      std::to_string(width) + " x " + std::to_string(height) + " x 3 needs " +
+                      std::to_string(need));
     }
+    ibl::LoadedMap loaded = ibl::envmap_from_pixels(name, width, height, rgb, float_count, options);
+    auto m = std::make_shared<EnvmapObject>();
+    m->map = std::move(loaded.map);
+    m->report = std::move(loaded.report);
+    return m;
+  } catch (const Error& e) {
+    // Name the entry point, as every other message of this ABI does.
+    throw Error(e.code(), std::string(function) + ": " + e.what());
   }
-  if (nonfinite > 0 && settings.replace_nonfinite == 0) {
-    throw Error(ErrorCode::kNonFinite, std::string(function) + ": " + name + ": " + std::to_string(nonfinite) +
-                                           " NaN, Inf or overflowing values (above 1e20; ask to replace them by 0 to load anyway)");
-  }
-  m->report.nonfinite_count = nonfinite;
-  m->report.negative_count = negative;
-  if (nonfinite > 0) {
-    m->report.warnings.push_back(name + ": " + std::to_string(nonfinite) + " NaN, Inf or overflowing values replaced by 0");
-  }
-  if (negative > 0) {
-    m->report.warnings.push_back(name + ": " + std::to_string(negative) + " negative values clamped to 0");
-  }
-  m->map = std::move(map);
-  return m;
 }
 
 }  // namespace

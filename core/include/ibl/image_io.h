@@ -1,6 +1,7 @@
 // Loading and saving environment maps through OpenImageIO, with validation.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,6 +51,22 @@ struct LoadedMap {
 // (kTruncated), zero size (kBadSize), over the pixel budget (kTooLarge), NaN/Inf
 // (kNonFinite, unless replace_nonfinite). Negative values are clamped to 0 and counted.
 LoadedMap load_envmap(const std::string& path, const LoadOptions& options = {});
+
+// The loader's checks of a map's size, made before anything is allocated: zero or negative
+// (kBadSize), over options.max_pixels (kTooLarge), more than 8 times off 2:1 unless
+// options.any_aspect (kBadSize); any other aspect than 2:1 adds a warning. `name` is what the
+// messages name.
+void check_envmap_size(const std::string& name, std::int64_t width, std::int64_t height,
+                       const LoadOptions& options, std::vector<std::string>* warnings);
+
+// A map from pixels in memory (width x height RGB floats, rows top-first, `float_count` the
+// number of floats `rgb` holds) under exactly load_envmap's rules, so pixels handed over by a
+// host (the C ABI, Blender) and the same pixels read from a file give the same map and report:
+// the size checks above; NaN, Inf and values above kMaxRadiance refused (kNonFinite) unless
+// replace_nonfinite, then 0 and counted; subnormals flushed to 0; negatives clamped to 0 and
+// counted; a warning if every texel is 0. A null or short buffer is kInvalidArgument.
+LoadedMap envmap_from_pixels(const std::string& name, int width, int height, const float* rgb,
+                             std::size_t float_count, const LoadOptions& options = {});
 
 // The cheap part of load_envmap's checks, for callers that hand the file to another program
 // (the Blender and POV-Ray exporters): a regular, non-empty file starting like one of the

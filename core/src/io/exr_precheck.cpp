@@ -33,13 +33,9 @@ void precheck_exr_header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
   const std::int64_t file_size = static_cast<std::int64_t>(in.tellg());
-  in.seekg(8);  // the magic number and the version field
+  in.seekg(4);  // past the magic number: the version field, then the header
   unsigned char version[4] = {};
-  {
-    std::ifstream v(path, std::ios::binary);
-    v.seekg(4);
-    v.read(reinterpret_cast<char*>(version), 4);
-  }
+  if (!in.read(reinterpret_cast<char*>(version), 4)) refuse(path, "the header ends early");
   const bool multipart = (version[1] & 0x10) != 0;  // bit 12 of the version field
   // One header, or (multi-part) headers until an empty one.
   for (int part = 0; part < 1 << 16; ++part) {

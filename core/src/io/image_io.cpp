@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <new>
 #include <sstream>
@@ -155,8 +156,8 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64
   return in;
 }
 
-// Validation of the header: a 2D image of non-zero size within the pixel budget. Warns of an
-// aspect other than 2:1 and of channels beyond the first three.
+// Validation of the header: a 2D image of non-zero size within the pixel budget (check_size).
+// Warns of channels beyond the first three.
 void check_spec(const std::string& path, const OIIO::ImageSpec& spec, const LoadOptions& options,
                 LoadReport& report) {
   if (spec.deep) {
@@ -166,31 +167,13 @@ void check_spec(const std::string& path, const OIIO::ImageSpec& spec, const Load
     throw Error(ErrorCode::kBadSize, quoted(path) + ": a volume image (depth " +
                                          std::to_string(spec.depth) + "), not a 2D map");
   }
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+  if (spec.nchannels <= 0) {
     throw Error(ErrorCode::kBadSize, quoted(path) + ": image has zero size (" +
                                          std::to_string(spec.width) + "x" +
                                          std::to_string(spec.height) + ", " +
                                          std::to_string(spec.nchannels) + " channels)");
   }
-  const std::int64_t pixels = std::int64_t{spec.width} * spec.height;
-  if (pixels > options.max_pixels) {
-    throw Error(ErrorCode::kTooLarge,
-                quoted(path) + ": " + std::to_string(spec.width) + "x" +
-                    std::to_string(spec.height) + " is over the pixel budget of " +
-                    std::to_string(options.max_pixels) + " pixels");
-  }
-  const double aspect = static_cast<double>(spec.width) / spec.height;
-  if (!options.any_aspect && (aspect > 16.0 || aspect < 0.25)) {
-    throw Error(ErrorCode::kBadSize, quoted(path) + ": aspect is " + std::to_string(spec.width) + "x" +
-                                         std::to_string(spec.height) +
-                                         ", far from the 2:1 of an equirectangular panorama "
-                                         "(ask to load any aspect to read it anyway)");
-  }
-  if (spec.width != 2 * spec.height) {
-    report.warnings.push_back(quoted(path) + ": aspect is " + std::to_string(spec.width) +
-                              "x" + std::to_string(spec.height) +
-                              ", not 2:1; read as equirectangular anyway");
-  }
+  check_envmap_size(path, spec.width, spec.height, options, &report.warnings);
   if (spec.nchannels > 4) {
     report.warnings.push_back(quoted(path) + ": " + std::to_string(spec.nchannels) +
                               " channels; using the first three as RGB");
@@ -267,23 +250,28 @@ EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelP
   return map;
 }
 
-// Conversion to linear radiance: integer files are display-referred sRGB unless they say they
-// are linear; NaN, Inf and negative values become 0 and are counted (NaN and Inf throw unless
-// options.replace_nonfinite).
-void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int used,
-                    const LoadOptions& options, EnvMap& map, LoadReport& report) {
+// Integer files are display-referred sRGB unless they say they are linear.
+bool is_srgb_encoded(const OIIO::ImageSpec& spec) {
   std::string colorspace = spec.get_string_attribute("oiio:ColorSpace");
   for (char& ch : colorspace) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   const bool says_linear = colorspace == "linear" || colorspace == "lin_srgb" ||
                            colorspace == "scene_linear";
-  report.srgb_decoded = is_integer_type(spec.format) && !says_linear;
+  return is_integer_type(spec.format) && !says_linear;
+}
 
+// Conversion to linear radiance: integer files are display-referred sRGB unless they say they
+// are linear; NaN, Inf and negative values become 0 and are counted (NaN and Inf throw unless
+// options.replace_nonfinite).
+// `in` holds the map's 3 x width x height values (it may be the map's own storage).
+void convert_values(const std::string& path, const float* in, int used, const LoadOptions& options,
+                    EnvMap& map, LoadReport& report) {
   std::int64_t nonfinite = 0;
   std::int64_t negative = 0;
   float* out = map.data();
-  const std::size_t n = 3 * static_cast<std::size_t>(std::int64_t{spec.width} * spec.height);
+  const std::size_t n = 3 * map.texel_count();
   for (std::size_t i = 0; i < n; ++i) {
     float& v = out[i];
+    v = in[i];
     // Beyond kMaxRadiance a value is as good as Inf: the sums over a map (power, SH
     // coefficients, squared errors) would overflow float range.
     if (!std::isfinite(v) || v > kMaxRadiance) {
@@ -325,6 +313,59 @@ void convert_values(const std::string& path, const OIIO::ImageSpec& spec, int us
 
 }  // namespace
 
+void check_envmap_size(const std::string& name, std::int64_t width, std::int64_t height,
+                       const LoadOptions& options, std::vector<std::string>* warnings) {
+  if (width <= 0 || height <= 0) {
+    throw Error(ErrorCode::kBadSize, quoted(name) + ": image has zero size (" + std::to_string(width) +
+                                         "x" + std::to_string(height) + ")");
+  }
+  // Both below 2^31 from any reader or the C ABI, so the product does not overflow; larger
+  // values come only from a caller's mistake and are over any budget.
+  if (width > std::numeric_limits<std::int32_t>::max() || height > std::numeric_limits<std::int32_t>::max() ||
+      width * height > options.max_pixels) {
+    throw Error(ErrorCode::kTooLarge, quoted(name) + ": " + std::to_string(width) + "x" +
+                                          std::to_string(height) + " is over the pixel budget of " +
+                                          std::to_string(options.max_pixels) + " pixels");
+  }
+  const double aspect = static_cast<double>(width) / static_cast<double>(height);
+  if (!options.any_aspect && (aspect > 16.0 || aspect < 0.25)) {
+    throw Error(ErrorCode::kBadSize, quoted(name) + ": aspect is " + std::to_string(width) + "x" +
+                                         std::to_string(height) +
+                                         ", far from the 2:1 of an equirectangular panorama "
+                                         "(ask to load any aspect to read it anyway)");
+  }
+  if (width != 2 * height && warnings) {
+    warnings->push_back(quoted(name) + ": aspect is " + std::to_string(width) + "x" +
+                        std::to_string(height) + ", not 2:1; read as equirectangular anyway");
+  }
+}
+
+LoadedMap envmap_from_pixels(const std::string& name, int width, int height, const float* rgb,
+                             std::size_t float_count, const LoadOptions& options) {
+  LoadedMap result;
+  LoadReport& report = result.report;
+  report.path = name;
+  report.format = "memory";
+  report.pixel_type = "float";
+  report.source_channels = 3;
+  check_envmap_size(name, width, height, options, &report.warnings);
+  const std::size_t need = 3 * static_cast<std::size_t>(std::int64_t{width} * height);
+  if (!rgb || float_count < need) {
+    throw Error(ErrorCode::kInvalidArgument,
+                quoted(name) + ": the buffer holds " + std::to_string(rgb ? float_count : 0) +
+                    " floats; " + std::to_string(width) + " x " + std::to_string(height) +
+                    " x 3 needs " + std::to_string(need));
+  }
+  try {
+    result.map = EnvMap(width, height, options.convention);
+  } catch (const std::bad_alloc&) {
+    throw Error(ErrorCode::kTooLarge, quoted(name) + ": not enough memory for " + std::to_string(width) +
+                                          "x" + std::to_string(height) + " pixels");
+  }
+  convert_values(name, rgb, 3, options, result.map, report);
+  return result;
+}
+
 void check_image_file(const std::string& path) {
   check_file(path);
   unsigned char magic[16] = {};
@@ -351,7 +392,8 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   check_spec(path, spec, options, report);
   const ChannelPlan plan = plan_channels(spec);
   EnvMap map = read_pixels(path, *in, plan, options);
-  convert_values(path, spec, plan.used, options, map, report);
+  report.srgb_decoded = is_srgb_encoded(spec);
+  convert_values(path, map.data(), plan.used, options, map, report);
   result.map = std::move(map);
   return result;
 }

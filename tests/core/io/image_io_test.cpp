@@ -368,6 +368,87 @@ TEST(LoadPaths, DeviceIsRefusedNotReadForever) {
 // ---------------------------------------------------------------------------------------
 // Saving.
 
+// ---------------------------------------------------------------------------------------
+// Pixels from memory follow the loader's rules (the C ABI and the addon hand maps over so).
+
+// The file's float pixels as OpenImageIO reads them, without any of our rules.
+static std::vector<float> raw_pixels(const std::string& path, int* width, int* height) {
+  auto in = OIIO::ImageInput::open(path);
+  EXPECT_TRUE(in) << path;
+  if (!in) return {};
+  *width = in->spec().width;
+  *height = in->spec().height;
+  std::vector<float> px(3 * static_cast<std::size_t>(*width) * *height);
+  EXPECT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
+  return px;
+}
+
+TEST(FromPixels, SameMapAndCountsAsTheLoader) {
+  for (const char* name : {"nan.exr", "inf.exr", "negative.exr", "rgb_float.exr"}) {
+    SCOPED_TRACE(name);
+    int w = 0, h = 0;
+    const std::vector<float> px = raw_pixels(data_path(name), &w, &h);
+    ibl::LoadOptions opt;
+    opt.replace_nonfinite = true;
+    const ibl::LoadedMap file = ibl::load_envmap(data_path(name), opt);
+    const ibl::LoadedMap mem = ibl::envmap_from_pixels("memory", w, h, px.data(), px.size(), opt);
+    EXPECT_EQ(mem.report.nonfinite_count, file.report.nonfinite_count);
+    EXPECT_EQ(mem.report.negative_count, file.report.negative_count);
+    EXPECT_EQ(mem.report.warnings.size(), file.report.warnings.size());
+    ASSERT_EQ(mem.map.texel_count(), file.map.texel_count());
+    for (std::size_t i = 0; i < 3 * mem.map.texel_count(); ++i) ASSERT_EQ(mem.map.data()[i], file.map.data()[i]) << i;
+    if (file.report.nonfinite_count > 0) {
+      opt.replace_nonfinite = false;
+      try {
+        ibl::envmap_from_pixels("memory", w, h, px.data(), px.size(), opt);
+        ADD_FAILURE() << "NaN/Inf pixels accepted without replace_nonfinite";
+      } catch (const ibl::Error& e) {
+        EXPECT_EQ(e.code(), ibl::ErrorCode::kNonFinite) << e.what();
+      }
+    }
+  }
+}
+
+TEST(FromPixels, OverflowSubnormalAndZeroValues) {
+  // Above kMaxRadiance counts as Inf; a subnormal is flushed to 0 uncounted; -0 and 0 stay 0.
+  std::vector<float> px = {2e20f, 1e-40f, -0.0f, 1.0f, 65504.0f, -3.0f};
+  ibl::LoadOptions opt;
+  opt.replace_nonfinite = true;
+  const ibl::LoadedMap m = ibl::envmap_from_pixels("memory", 2, 1, px.data(), px.size(), opt);
+  EXPECT_EQ(m.report.nonfinite_count, 1);
+  EXPECT_EQ(m.report.negative_count, 1);
+  const std::vector<float> expected = {0.0f, 0.0f, 0.0f, 1.0f, 65504.0f, 0.0f};
+  for (std::size_t i = 0; i < px.size(); ++i) EXPECT_EQ(m.map.data()[i], expected[i]) << i;
+  std::vector<float> zeros(6, 0.0f);
+  EXPECT_TRUE(has_warning(ibl::envmap_from_pixels("memory", 2, 1, zeros.data(), 6).report, "every texel is 0"));
+}
+
+TEST(FromPixels, SizeAndBufferRefused) {
+  std::vector<float> px(3 * 64, 1.0f);
+  auto code_of = [&](int w, int h, std::size_t n, const ibl::LoadOptions& opt) {
+    try {
+      ibl::envmap_from_pixels("memory", w, h, px.data(), n, opt);
+      return ibl::ErrorCode::kOk;
+    } catch (const ibl::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("'memory'"), std::string::npos) << e.what();
+      return e.code();
+    }
+  };
+  const ibl::LoadOptions def;
+  EXPECT_EQ(code_of(8, 4, 3 * 32 - 1, def), ibl::ErrorCode::kInvalidArgument);  // short buffer
+  EXPECT_EQ(code_of(0, 4, px.size(), def), ibl::ErrorCode::kBadSize);
+  EXPECT_EQ(code_of(-8, 4, px.size(), def), ibl::ErrorCode::kBadSize);
+  EXPECT_EQ(code_of(64, 1, px.size(), def), ibl::ErrorCode::kBadSize);  // 64:1 is no panorama
+  ibl::LoadOptions any = def;
+  any.any_aspect = true;
+  EXPECT_EQ(code_of(64, 1, px.size(), any), ibl::ErrorCode::kOk);
+  ibl::LoadOptions small = def;
+  small.max_pixels = 31;
+  EXPECT_EQ(code_of(8, 4, px.size(), small), ibl::ErrorCode::kTooLarge);
+  EXPECT_EQ(code_of(std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), px.size(), def),
+            ibl::ErrorCode::kTooLarge);
+}
+
 TEST(Save, FloatExrRoundTripIsExact) {
   const fs::path dir = output_folder();
   // Up to kMaxRadiance, the largest value the loader accepts (above it counts as Inf).
