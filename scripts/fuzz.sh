@@ -28,8 +28,7 @@ done
 build=build-fuzz
 out=$build/fuzz
 
-# Debian's clang; libFuzzer and the sanitizers come with it (scripts/install-deps.sh does not
-# install it: only this script needs it).
+# Debian's clang; libFuzzer and the sanitizers come with it (scripts/install-deps.sh installs it).
 for tool in clang clang++; do
   command -v "$tool" >/dev/null || { echo "$tool not found: apt-get install -y clang" >&2; exit 2; }
 done
@@ -93,7 +92,11 @@ for h in "${harnesses[@]}"; do
   work=$out/corpus/$h
   mkdir -p "$crashes" "$work"
   log=$run/$h.log
-  flags=(-rss_limit_mb=2048 -timeout=10 "-max_len=${max_len[$h]}" -print_final_stats=1
+  # -timeout: 25 s per input. Under the fuzzer's instrumentation and AddressSanitizer an input
+  # runs 20-30 times slower than in a release build: the slowest c_api inputs (a sun fit on a
+  # 16 x 8 map with 1e17 values) take 6 s here against 0.24 s in `ibl analyze`. A real hang
+  # still ends as a timeout- artifact, which fails the run; a slow-unit- report does not.
+  flags=(-rss_limit_mb=2048 -timeout=25 "-max_len=${max_len[$h]}" -print_final_stats=1
          "-artifact_prefix=$crashes/")
   [[ -f tests/fuzz/dict/$h.dict ]] && flags+=("-dict=tests/fuzz/dict/$h.dict")
 
@@ -126,7 +129,10 @@ for h in "${harnesses[@]}"; do
   runs=$(sed -E 's/^#([0-9]+).*/\1/' <<<"$last")
   rate=$(sed -nE 's/.*exec\/s:? ([0-9]+).*/\1/p' <<<"$last")
   echo "   $h: ${runs:-?} runs, ${rate:-?} exec/s, exit $status"
-  if [[ $status -ne 0 ]] || compgen -G "$crashes/*" >/dev/null; then
+  for slow in "$crashes"/slow-unit-*; do
+    [[ -e $slow ]] && echo "   $h: slow input (reported, not a failure): $slow"
+  done
+  if [[ $status -ne 0 ]] || [[ -n $(find "$crashes" -type f ! -name 'slow-unit-*' -print -quit) ]]; then
     echo "FAIL $h: see $log and the inputs in $crashes/" >&2
     grep -m 3 -E "ERROR: |runtime error|ibl fuzz property broken|SUMMARY" "$log" >&2 || true
     failed+=("$h")

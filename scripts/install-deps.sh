@@ -9,6 +9,8 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 # Mesa (libgl1-mesa-dri, libegl-mesa0): EEVEE renders on the CPU through llvmpipe and
 # surfaceless EGL, with no window and no GPU (tests/addon/blender_eevee_checks.py).
+# clang and libclang-rt-14-dev (only recommended by clang, so named): libFuzzer and the
+# sanitizers for scripts/fuzz.sh (CI fuzzes each harness briefly).
 PACKAGES=(
   cmake ninja-build g++ pkg-config git ccache
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libtbb-dev
@@ -17,6 +19,7 @@ PACKAGES=(
   blender blender-data povray xvfb xauth
   python3-venv python3-requests python3-zstandard cython3
   libgl1-mesa-dri libegl1 libegl-mesa0 libgbm1
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
