@@ -177,6 +177,43 @@ class TestMaps(Base):
             self.assertEqual(cm.exception.code, code, name)
             self.assertIn(name, str(cm.exception))
 
+    # Every map of the hostile corpus through the C ABI, as the addon loads it: the class
+    # (ibl_status) below and the words the CLI's test (tests/cli/test_hostile.py) asks of the
+    # same file, in a message that names it.
+    HOSTILE_CODES = {
+        "zeros.exr": 4, "zeros.bin": 4, "random_bytes.hdr": 4, "exr_magic_only.exr": 4,
+        "exr_2gb_attribute.exr": 4, "flt_max.exr": 8, "above_1e20.exr": 8, "all_nan.exr": 8,
+        "rgbe_exponent255.hdr": 8, "hdr_claims_65536.hdr": 7, "hdr_lying_1024.hdr": 5,
+        "hdr_bad_resolution.hdr": 4, "hdr_zero_size.hdr": 6, "png_claims_100000.png": 7,
+        "png_claims_16x8_no_data.png": 5, "png_truncated.png": 5, "png_bad_crc.png": 0,
+        "tiff_truncated.tif": 4, "jpeg_header_only.jpg": 4, "strip_4097x1.exr": 6,
+        "tall_1x64.exr": 6,
+    }
+
+    def test_hostile_corpus(self):
+        sys.path.insert(0, os.path.join(HERE, "..", "cli"))
+        spec = importlib.util.spec_from_file_location(
+            "ibl_test_hostile", os.path.join(HERE, "..", "cli", "test_hostile.py"))
+        hostile = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(hostile)
+        maps = {name: case for name, case in hostile.CORPUS.items() if case[0] == "info"}
+        self.assertEqual(set(maps), set(self.HOSTILE_CODES), "a map of the corpus has no class here")
+        for name, case in sorted(maps.items()):
+            path = os.path.join(ARGS.data, "hostile", name)
+            code = self.HOSTILE_CODES[name]
+            self.assertEqual(case[1] == 0, code == 0, name)
+            if code == 0:
+                with self.lib.load_map(path, replace_nonfinite=False) as m:
+                    self.assertGreater(m.width, 0, name)
+                continue
+            with self.assertRaises(native.IblError, msg=name) as cm:
+                self.lib.load_map(path, replace_nonfinite=False)
+            e = cm.exception
+            self.assertEqual(e.code, code, f"{name}: {e.code_name}: {e.message}")
+            self.assertIn(path, e.message, name)
+            self.assertIn(case[2], e.message, name)
+            self.assertNotIn("\n", e.message, name)
+
     def test_nonfinite(self):
         path = os.path.join(ARGS.data, "nan.exr")
         with self.lib.load_map(path) as m:  # replaced by default
