@@ -136,6 +136,10 @@ void add_prefilter_command(CLI::App& app) {
   cmd->add_option("--width", args->settings.width, "Output width (0 = from the tolerance)")
       ->default_val(0)
       ->check(CLI::Range(0, 65536));
+  cmd->add_option("--max-work", args->settings.max_work,
+                  "Refuse maps whose texel sums are estimated above this many multiply-adds in all (1e12 is about 6 minutes on 2 cores)")
+      ->default_val(args->settings.max_work)
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--samples", args->settings.samples, "Samples per texel for sampled")
       ->default_val(256)
       ->check(CLI::Range(2, 1 << 20));

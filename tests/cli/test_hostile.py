@@ -189,6 +189,12 @@ def main():
         (command("render", os.path.join(s, "many_objects.json"), out), "many_objects.json", "over the limit"),
         (["prefilter", "builtin:sky", "--sky-width", "64", "-o", out, "--width", "65536"], "--max-pixels", "over the limit"),
         (["prefilter", "builtin:sky", "--sky-width", "64", "-o", out, "--exponents", "1e30"], "--exponents", "above the limit"),
+        # The work of the texel sums, estimated before they start: an exact 4096-wide diffuse
+        # map of the 1024-wide sky (6.8e12), and the 4097 x 1 strip loaded anyway under a lowered limit.
+        (["prefilter", "builtin:sky", "-o", out, "--method", "exact", "--width", "4096",
+          "--exponents", "64"], "--max-work", "over the limit"),
+        (["prefilter", os.path.join(a.data, "strip_4097x1.exr"), "--any-aspect", "-o", out, "--max-work", "1e10"],
+         "--max-work", "over the limit"),
         (["prefilter", "builtin:sky", "--sky-width", "64", "-o", out, "--exponents", "4,x"], "--exponents", "not a number"),
         (["lookup", "builtin:sky", "--dir", "inf,0,0"], "--dir", "finite"),
         (["lookup", "builtin:sky", "--dir", "0,0,0"], "--dir", "not all zero"),

@@ -34,6 +34,12 @@ constexpr int kMaxMandelbulbSteps = 100000;
 // radiance the tracer sums below float overflow.
 constexpr double kMaxEnvironmentIntensity = 1e12;
 
+// An exact texel sum's work in kernel-weight multiply-adds (exact_work_estimate in
+// core/src/prefilter/exact.h) for the exact and pyramid methods, and output texels x samples
+// for sampled, over a whole prefilter call: 1e12 is about 6 minutes on 2 cores;
+// PrefilterSettings::max_work (`ibl prefilter --max-work`) raises it.
+constexpr double kDefaultMaxPrefilterWork = 1e12;
+
 // A render's work, in sphere-test equivalents (Scene::estimated_work()): 1e12 is about an hour
 // on 2 cores; RenderSettings::max_work raises it.
 constexpr double kDefaultMaxRenderWork = 1e12;

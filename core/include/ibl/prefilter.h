@@ -33,6 +33,9 @@ struct PrefilterSettings {
   int width = 0;             // output width (height = width / 2); 0 = chosen from tolerance
   int max_width = 4096;      // never larger than this when chosen automatically
   std::int64_t max_pixels = kDefaultMaxPixels;  // refuse a larger output map (limits.h)
+  // Refuse (kTooLarge) an exact or pyramid sum estimated above this many multiply-adds
+  // (limits.h); auto's width doubling stops below it instead.
+  double max_work = kDefaultMaxPrefilterWork;
   int source_level = -1;     // pyramid: level of the spot-free map to sum (-1 = from the lobe)
   // Bright texels split off and summed exactly (pyramid, sh). -1: one in 256 of the source's
   // texels (2048 on a 1024x512 map), a fixed share of the sphere, so the same lamps are split

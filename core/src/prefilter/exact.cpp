@@ -298,6 +298,27 @@ void accumulate_phase(const PhaseRows& rows, int ys, int q, int p, int r, int bl
 
 }  // namespace
 
+double exact_work_estimate(const EnvMap& src, const Lobe& lobe, int out_width, int out_height,
+                           double neglect) {
+  const double out_texels = static_cast<double>(out_width) * static_cast<double>(out_height);
+  const int m = subsamples_for(lobe, src.height());
+  if (m == 0) return out_texels;
+  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, src.width(), src.height());
+  const double share = std::clamp((1.0 - t_c) / 2.0, 0.0, 1.0);
+  // The source texels under the cone, at least one per output texel however narrow it is.
+  const double support = std::max(1.0, share * static_cast<double>(src.texel_count()));
+  // convolve_exact's two costs. The sliding sums: 3 channels x each output texel x the texels
+  // under its cone. The kernel weights: one set per output row and phase p (out_width over
+  // its gcd with the source width: 1 when it divides), each texel of it m x m kernel
+  // evaluations. A kernel evaluation (cos, pow) costs about 100 of the vectorised
+  // multiply-adds (measured: studio.exr's diffuse at 256 x 128 sums 2.6e10 in 9.5 s; a
+  // 4097 x 1 strip's at 64 x 32, p = 64, m = 16, evaluates 1.1e9 in 37 s, on 2 cores).
+  const double phases = static_cast<double>(out_width / std::gcd(src.width(), out_width));
+  const double sums = 3.0 * out_texels * support;
+  const double weights = 100.0 * static_cast<double>(out_height) * phases * support * m * m;
+  return sums + weights;
+}
+
 EnvMap convolve_exact(const EnvMap& src, const Lobe& lobe, int out_width, int out_height,
                       const ProgressFn& progress, double neglect) {
   check_lobe_and_map(src, lobe);

@@ -64,6 +64,16 @@ class LuminanceTable {
 // sub-samples (subsamples_for > 1) or a delta fall back to convolve_exact_at.
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir);
 
+// The work of convolve_exact(src, lobe, out_width, out_height, neglect) in multiply-adds,
+// estimated before it starts from the source texels inside the support cone (the cone's share
+// (1 - cos t_c) / 2 of the sphere's texels): the sliding sums over them for every output
+// texel, and the kernel weights computed for them per output row and phase (see the
+// definition), or one read per output texel for a delta. Checked against
+// PrefilterSettings::max_work (limits.h) so no exact sum runs unbounded (a 316-byte 4097 x 1
+// strip asked for 8194 x 4097 outputs of 4097 texels each: over 2 minutes for one lobe).
+double exact_work_estimate(const EnvMap& src, const Lobe& lobe, int out_width, int out_height,
+                           double neglect = kDefaultNeglect);
+
 // The exact convolution at the texel centres of an out_width x out_height map in the
 // source's convention. When out_width divides the source width, each pair of (output row,
 // source row) shares one set of kernel weights that slides along the row, so the inner loop

@@ -152,6 +152,7 @@ struct Shared {
   double projection_seconds = 0;
   int chain_bands = 0;                       // the largest band any lobe of the call needs
   int chain_lobes = 1;
+  double work = 0;  // the estimated multiply-adds of the sums run so far (sum_work)
 };
 
 // The number of spots to split off (PrefilterSettings::max_spots).
@@ -175,10 +176,50 @@ void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
   s.projection_seconds = since(t0);
 }
 
+// The level of the spot-free pyramid the pyramid method sums for `lobe`.
+int pyramid_level(Shared& shared, const Lobe& lobe) {
+  ensure_split(shared);
+  const int levels = static_cast<int>(shared.residual_pyramid.size());
+  return shared.settings.source_level >= 0 ? std::min(shared.settings.source_level, levels - 1)
+                                           : choose_level(lobe, shared.residual_pyramid);
+}
+
+// The estimated multiply-adds of the texel sum `method` makes for `lobe` at `width`
+// (exact_work_estimate), or of the lookups the sampled method makes (output texels x
+// samples); 0 for sh (bounded by its band cap) and the mirror.
+double sum_work(Shared& shared, const Lobe& lobe, Method method, int width) {
+  if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
+  const int height = std::max(1, width / 2);
+  if (method == Method::kExact) return exact_work_estimate(shared.source, lobe, width, height, shared.settings.neglect);
+  if (method == Method::kPyramid) {
+    const EnvMap& level = shared.residual_pyramid[static_cast<std::size_t>(pyramid_level(shared, lobe))];
+    return exact_work_estimate(level, lobe, width, height, shared.settings.neglect);
+  }
+  if (method == Method::kSampled) {
+    return static_cast<double>(width) * static_cast<double>(height) * static_cast<double>(shared.settings.samples);
+  }
+  return 0.0;
+}
+
 PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int width,
                        const ProgressFn& progress) {
   const PrefilterSettings& st = shared.settings;
   const EnvMap& src = shared.source;
+  // Bounded before it starts (issue 17): an exact sum's work grows with the output's texels
+  // times the source's texels under the lobe. The limit holds for the whole call, so a chain
+  // of lobes (and auto's refinements) cannot add up to more either.
+  const double work = sum_work(shared, lobe, method, width);
+  if (shared.work + work > st.max_work) {
+    char buf[360];
+    std::snprintf(buf, sizeof buf,
+                  "prefilter: %s at %dx%d by the %s sum needs about %.3g multiply-adds (%.3g with "
+                  "the maps before it), over the limit of %.3g (choose a smaller width or another "
+                  "method, or raise the limit with --max-work)",
+                  lobe.name().c_str(), width, std::max(1, width / 2), method_name(method), work,
+                  shared.work + work, st.max_work);
+    throw Error(ErrorCode::kTooLarge, buf);
+  }
+  shared.work += work;
   PrefilteredMap result;
   result.lobe = lobe;
   AccuracyReport& rep = result.report;
@@ -213,10 +254,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
       rep.detail = "texel sum over the full-resolution map";
       break;
     case Method::kPyramid: {
-      ensure_split(shared);
-      const int level = st.source_level >= 0
-                            ? std::min(st.source_level, static_cast<int>(shared.residual_pyramid.size()) - 1)
-                            : choose_level(lobe, shared.residual_pyramid);
+      const int level = pyramid_level(shared, lobe);
       const EnvMap& level_map = shared.residual_pyramid[static_cast<std::size_t>(level)];
       result.map = convolve_exact(level_map, lobe, rep.width, rep.height, progress, st.neglect);
       add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction,
@@ -412,7 +450,11 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   const int budget_width = static_cast<int>(std::min<double>(
       65536.0, std::floor(std::sqrt(2.0 * static_cast<double>(std::max<std::int64_t>(settings.max_pixels, 512))))));
   const int max_width = std::min(settings.max_width, budget_width);
-  const int auto_max_width = std::min(max_width, std::max(64, 2 * source.width()));
+  // A source's resolution is that of its coarser axis: a 2:1 map as fine as its rows is
+  // 2 x height wide (a 4097 x 1 strip, loaded with any_aspect, holds no more than a 2 x 1 map
+  // and made 8194-wide outputs).
+  const int source_span = static_cast<int>(std::min<std::int64_t>(source.width(), 2 * std::int64_t{source.height()}));
+  const int auto_max_width = std::min(max_width, std::max(64, 2 * source_span));
 
   std::vector<PrefilteredMap> out;
   const double total = static_cast<double>(lobes.size());
@@ -447,6 +489,14 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
       while (settings.method == Method::kAuto && settings.width == 0 && pm.report.measured_max > settings.tolerance &&
              pm.report.width * 2 <= max_width && lobe.kind != Lobe::Kind::kMirror) {
         const double before = pm.report.measured_max;
+        const double finer_work = sum_work(shared, lobe, method, pm.report.width * 2);
+        if (shared.work + finer_work > settings.max_work) {
+          char buf[220];
+          std::snprintf(buf, sizeof buf, "; width %d not tried: its sum needs about %.3g multiply-adds, over what is left of the limit of %.3g",
+                        pm.report.width * 2, finer_work, settings.max_work);
+          pm.report.reason += buf;
+          break;
+        }
         PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
         finer.report.reason = reason + "; width doubled after measuring " + std::to_string(before);
         verify(shared, finer, check);

@@ -199,6 +199,53 @@ TEST(Prefilter, RejectsAbsurdSettings) {
   EXPECT_THROW(prefilter(EnvMap(), {Lobe::diffuse()}, {}), Error);
 }
 
+// The texel sums' work is estimated (exact_work_estimate) and checked against max_work for
+// the whole call before any of it starts: just under the estimate is refused without a
+// single progress call, just over it runs, and a second lobe that would exceed what is left
+// is refused by name.
+TEST(Prefilter, WorkLimitHoldsForTheWholeCall) {
+  const EnvMap sky = make_sky(256, 128);
+  PrefilterSettings s;
+  s.method = Method::kExact;
+  s.width = 64;
+  s.verify = false;
+  const double diffuse = exact_work_estimate(sky, Lobe::diffuse(), 64, 32, s.neglect);
+  const double phong = exact_work_estimate(sky, Lobe::phong(8), 64, 32, s.neglect);
+  ASSERT_GT(diffuse, 64.0 * 32 * 3);  // more than one texel per output texel
+  // A narrower lobe covers fewer source texels.
+  EXPECT_LT(phong, diffuse);
+  // Twice the width along a row doubles the sums but not the weights (one set per output row
+  // when the width divides the source's): between 1 and 2 times the work.
+  const double wider = exact_work_estimate(sky, Lobe::diffuse(), 128, 32, s.neglect);
+  EXPECT_GT(wider, 1.2 * diffuse);
+  EXPECT_LT(wider, 2.0 * diffuse);
+  // A width that does not divide the source's has one set of weights per phase: more work
+  // than the divisible width beside it.
+  EXPECT_GT(exact_work_estimate(sky, Lobe::diffuse(), 126, 32, s.neglect), wider);
+
+  int calls = 0;
+  const ProgressFn count = [&](double) { ++calls; return true; };
+  s.max_work = 0.99 * diffuse;
+  try {
+    prefilter(sky, {Lobe::diffuse()}, s, count);
+    FAIL() << "a sum over the limit ran";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kTooLarge);
+    EXPECT_NE(std::string(e.what()).find("diffuse at 64x32 by the exact sum"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(calls, 0);
+  s.max_work = 1.01 * diffuse;
+  EXPECT_EQ(prefilter(sky, {Lobe::diffuse()}, s).size(), 1u);
+  s.max_work = diffuse + 0.5 * phong;
+  try {
+    prefilter(sky, {Lobe::diffuse(), Lobe::phong(8)}, s);
+    FAIL() << "the chain ran over the limit";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kTooLarge);
+    EXPECT_NE(std::string(e.what()).find("phong_8 at 64x32"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Prefilter, CancelThrowsCancelled) {
   const EnvMap sky = make_sky(128, 64);
   int calls = 0;
