@@ -10,7 +10,8 @@ they were and no partial output under the final names.
   sent SIGINT, SIGTERM or SIGKILL after 0.3 to 3 s: the user's file and the earlier set are
   byte for byte what they were, or (if the run finished first) the new set is complete with
   its manifest; after SIGINT and SIGTERM no temporary is left either (after SIGKILL a hidden
-  temporary may be, never a file under a final name).
+  temporary may be, never a file under a final name, and the next run into the folder removes
+  it).
 
     test_interrupt.py --ibl PATH/TO/ibl --map MAP.exr --scratch BUILD/FOLDER
 """
@@ -93,6 +94,7 @@ def killed(ibl, map_path, s, fail):
     if not fail.check(rc == 0, f"the reference set: exit {rc}: {err[-300:]}"):
         return
     trials = 0
+    stale_swept = 0
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         for delay in (0.3, 1.0, 3.0):
             out = os.path.join(s, f"killed_{sig.name}_{delay}")
@@ -127,7 +129,15 @@ def killed(ibl, map_path, s, fail):
                 fail.check(hidden == [], f"{label}: temporaries left: {hidden}")
             else:
                 fail.check(all(".tmp-" in n for n in hidden), f"{label}: unexpected hidden files: {hidden}")
-    print(f"{trials} interrupted runs checked")
+                if hidden:
+                    # The next run into the folder removes what the killed one left.
+                    rc, _, err, _ = run_ibl(ibl, ["prefilter", map_path, "-o", out, "--exponents", exps,
+                                                  "--no-verify", "--force"], timeout=600)
+                    left = sorted(n for n in listing(out) if n.startswith("."))
+                    fail.check(rc == 0 and not any(n in left for n in hidden),
+                               f"{label}: the next run (exit {rc}) left the killed run's temporaries: {left}")
+                    stale_swept += len(hidden)
+    print(f"{trials} interrupted runs checked; {stale_swept} temporaries of killed runs swept by the next")
 
 
 def main():

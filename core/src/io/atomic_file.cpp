@@ -1,6 +1,7 @@
 #include "ibl/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -46,6 +47,45 @@ bool exists_no_follow(const std::string& path) {
   return ::lstat(path.c_str(), &st) == 0;
 }
 
+// Removes the temporaries of `dest` (hidden_name(dest, "tmp")) that a killed writer left: a
+// SIGKILL, a crash or a power cut gives no chance to unlink them, and each can be as large as
+// the output (22 MB for a 2048-wide map). Only names of this exact pattern, regular files of
+// this user, whose process no longer exists here (kill(pid, 0) fails with ESRCH). A temporary
+// is never a user's data: it becomes an output only by link() or rename() to the final name,
+// and after a link() it is a second name of that output. In a folder shared between machines
+// a live writer's PID may look dead from here; that writer's commit then fails with an error
+// (its temporary is gone), and no file is lost. Best effort: errors are ignored.
+void remove_stale_temporaries(const fs::path& dest) {
+  const std::string prefix = "." + dest.stem().string() + ".tmp-";
+  const std::string ext = dest.extension().string();
+  const fs::path folder = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::directory_iterator it(folder, ec), end;
+  for (int seen = 0; !ec && it != end && seen < 100000; it.increment(ec), ++seen) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() + ext.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - ext.size(), ext.size(), ext) != 0) {
+      continue;
+    }
+    // PID-COUNTER-HEX: digits, '-', digits, '-', hex digits.
+    const std::string rest = name.substr(prefix.size(), name.size() - prefix.size() - ext.size());
+    const std::size_t d1 = rest.find('-');
+    const std::size_t d2 = d1 == std::string::npos ? d1 : rest.find('-', d1 + 1);
+    if (d2 == std::string::npos || d1 == 0 || d1 > 9 || d2 == d1 + 1 || d2 + 1 >= rest.size() ||
+        rest.find_first_not_of("0123456789") != d1 ||
+        rest.find_first_not_of("0123456789", d1 + 1) != d2 ||
+        rest.find_first_not_of("0123456789abcdef", d2 + 1) != std::string::npos) {
+      continue;
+    }
+    const long pid = std::stol(rest.substr(0, d1));
+    if (pid <= 0 || pid == ::getpid() || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    struct stat st;
+    const std::string path = it->path().string();
+    if (::lstat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    ::unlink(path.c_str());
+  }
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::string destination, bool overwrite)
@@ -65,6 +105,7 @@ AtomicFile::AtomicFile(std::string destination, bool overwrite)
     throw Error(ErrorCode::kWriteFailed,
                 in_quotes(destination_) + ": the folder " + in_quotes(folder.string()) + " does not exist");
   }
+  remove_stale_temporaries(dest);
   for (int attempt = 0; attempt < 100; ++attempt) {
     temporary_ = hidden_name(dest, "tmp");
     fd_ = ::open(temporary_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
