@@ -120,8 +120,10 @@ for h in "${harnesses[@]}"; do
     "$work" "$seeds" >"$log" 2>&1 || status=$?
   if [[ -n ${leak_replay[$h]:-} ]]; then
     echo "   $h: replaying the corpus with the leak check"
+    # Full unwinding on every allocation makes each input several times slower again: the
+    # replay's timeout is 120 s (a hang is the fuzzing's 25 s timeout above to find).
     ASAN_OPTIONS=$ASAN_OPTIONS:fast_unwind_on_malloc=0 "${nice_cmd[@]}" "$bin" "${flags[@]}" \
-      -detect_leaks=1 -runs=0 "$work" "$seeds" >"$run/$h.leaks.log" 2>&1 || status=$?
+      -timeout=120 -detect_leaks=1 -runs=0 "$work" "$seeds" >"$run/$h.leaks.log" 2>&1 || status=$?
     grep -q "LeakSanitizer" "$run/$h.leaks.log" && echo "   $h: leak: see $run/$h.leaks.log" >&2
   fi
   # libFuzzer's last status line ("#RUNS ... exec/s: RATE"), which fork mode prints too.

@@ -29,7 +29,7 @@ bool read_name(std::ifstream& in, std::string& out) {
 
 }  // namespace
 
-void precheck_exr_header(const std::string& path) {
+void precheck_exr_header(const std::string& path, std::int64_t max_pixels) {
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
   const std::int64_t file_size = static_cast<std::int64_t>(in.tellg());
@@ -50,7 +50,7 @@ void precheck_exr_header(const std::string& path) {
       }
       unsigned char b[4];
       if (!in.read(reinterpret_cast<char*>(b), 4)) refuse(path, "attribute '" + name + "' has no size");
-      const std::int32_t size = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
+      std::int32_t size = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
                                                           static_cast<std::uint32_t>(b[1]) << 8 |
                                                           static_cast<std::uint32_t>(b[2]) << 16 |
                                                           static_cast<std::uint32_t>(b[3]) << 24);
@@ -58,6 +58,27 @@ void precheck_exr_header(const std::string& path) {
       if (size < 0 || size > left) {
         refuse(path, "attribute '" + name + "' declares " + std::to_string(size) + " bytes, but " +
                          std::to_string(left) + " are left in the file");
+      }
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        // OpenEXR sizes its line buffers from the data window when it opens the file (a
+        // 893-byte file declaring 117440528 x 1 reserved 1.4 GB before any pixel was read),
+        // so the pixel budget is applied here, before OpenEXR sees the header.
+        unsigned char box[16];
+        if (!in.read(reinterpret_cast<char*>(box), 16)) refuse(path, "the header ends early");
+        std::int64_t v[4];
+        for (int k = 0; k < 4; ++k) {
+          v[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(box[4 * k]) |
+                                           static_cast<std::uint32_t>(box[4 * k + 1]) << 8 |
+                                           static_cast<std::uint32_t>(box[4 * k + 2]) << 16 |
+                                           static_cast<std::uint32_t>(box[4 * k + 3]) << 24);
+        }
+        const std::int64_t w = v[2] - v[0] + 1, h = v[3] - v[1] + 1;  // both < 2^33: no overflow
+        if (w > 0 && h > 0 && w * h > max_pixels) {
+          throw Error(ErrorCode::kTooLarge, "'" + path + "': its header declares " + std::to_string(w) + "x" +
+                                                std::to_string(h) + ", over the pixel budget of " +
+                                                std::to_string(max_pixels) + " pixels");
+        }
+        size = 0;  // read already
       }
       in.seekg(size, std::ios::cur);
       ++attributes;

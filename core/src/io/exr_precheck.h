@@ -8,15 +8,18 @@
 //
 // So each attribute (name, type, int32 size; OpenEXR file layout, "Header" and "Attribute
 // layout") is checked to fit in what is left of the file, part after part for a multi-part
-// file, without reading the values. A file that passes goes to OpenEXR as it is.
+// file, without reading the values, and the data window is held to the pixel budget (OpenEXR
+// allocates line buffers for it on open). A file that passes goes to OpenEXR as it is.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace ibl {
 
 // Throws Error(kNotAnImage) naming the file if an attribute's declared size is negative or
-// larger than the rest of the file, or a name or type runs past 255 bytes or the file's end.
-void precheck_exr_header(const std::string& path);
+// larger than the rest of the file, or a name or type runs past 255 bytes or the file's end;
+// Error(kTooLarge) if a part's data window holds more than `max_pixels` pixels.
+void precheck_exr_header(const std::string& path, std::int64_t max_pixels);
 
 }  // namespace ibl

@@ -139,7 +139,7 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64
   // why); a PNG that would make it print is refused before libpng sees it.
   if (std::strcmp(format->reader, "png") == 0) precheck_png(path, max_pixels);
   // OpenEXR allocates each header attribute at the size the file declares (exr_precheck.h).
-  if (std::strcmp(format->reader, "openexr") == 0) precheck_exr_header(path);
+  if (std::strcmp(format->reader, "openexr") == 0) precheck_exr_header(path, max_pixels);
   // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
   // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
   // after dropping alpha. Ask for the colour as stored.
@@ -229,7 +229,18 @@ EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelP
   }
   float* out = map.data();
   float* dest = raw.empty() ? out : raw.data();
-  if (!in.read_image(0, 0, plan.chbegin, plan.chend, OIIO::TypeDesc::FLOAT, dest)) {
+  bool read = false;
+  try {
+    read = in.read_image(0, 0, plan.chbegin, plan.chend, OIIO::TypeDesc::FLOAT, dest);
+  } catch (const std::bad_alloc&) {
+    // OpenEXR's reader allocates buffers of its own as the header says: an 893-byte EXR
+    // declaring 117440528 x 1 (within a 2^28 budget) ended in std::bad_alloc here, reported as
+    // an internal error (found by fuzzing).
+    throw Error(ErrorCode::kTooLarge, quoted(path) + ": the reader could not allocate its buffers for " +
+                                          std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                          " pixels (a header that claims more than the file holds?)");
+  }
+  if (!read) {
     throw Error(ErrorCode::kTruncated,
                 quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(&in) + ")");
   }

@@ -644,3 +644,36 @@ TEST(Save, SavedFileLoadsWithItsConvention) {
 }
 
 }  // namespace
+
+// An EXR header's data window over the pixel budget is refused by the header walk
+// (exr_precheck.h), before OpenEXR opens the file and sizes its line buffers from it (found
+// by fuzzing: 893 bytes declaring 117440528 x 1 reserved 1.4 GB, which AddressSanitizer
+// then fills on free: 2.5-36 s). The message says it is the
+// header's claim, which only the walk knows.
+TEST(LoadCorpus, ExrDataWindowOverTheBudgetRefusedBeforeOpening) {
+  const std::string path = (fs::path(IBL_TEST_DATA_DIR) / ".." / "fuzz" / "regressions" / "load_image" /
+                            "exr_data_window_117440528x1.exr").string();
+  ibl::LoadOptions small;
+  small.max_pixels = std::int64_t{1} << 20;
+  try {
+    ibl::load_envmap(path, small);
+    ADD_FAILURE() << "loaded";
+  } catch (const ibl::Error& e) {
+    EXPECT_EQ(e.code(), ibl::ErrorCode::kTooLarge) << e.what();
+    EXPECT_NE(std::string(e.what()).find("its header declares 117440528x1, over the pixel budget"),
+              std::string::npos) << e.what();
+  }
+  // Within a larger budget the header passes the walk; OpenEXR's reader then fails to
+  // allocate its buffers (std::bad_alloc, which escaped as an internal error), or finds the
+  // pixels missing: either way an ibl::Error naming the file.
+  ibl::LoadOptions big;
+  big.max_pixels = std::int64_t{1} << 28;
+  big.any_aspect = true;
+  try {
+    ibl::load_envmap(path, big);
+    ADD_FAILURE() << "loaded";
+  } catch (const ibl::Error& e) {
+    EXPECT_TRUE(e.code() == ibl::ErrorCode::kTooLarge || e.code() == ibl::ErrorCode::kTruncated) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
