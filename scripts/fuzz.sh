@@ -12,6 +12,9 @@
 #   IBL_FUZZ_KEEP_GOING=1  fuzz on past a crash (libFuzzer's fork mode), to find more than one
 #   IBL_FUZZ_NICE=N        run the fuzzers under nice -n N (default 0)
 #   IBL_FUZZ_BUILD=0       run the harnesses as last built (while the tree does not compile)
+#   IBL_FUZZ_LEAK_REPLAY=0 skip the slow leak-checked replay of load_image's and c_api's corpus
+#                          (CI's smoke run: 1-9 s an input with full unwinding; the unit tests
+#                          under AddressSanitizer check our leaks there)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ $# -lt 1 || ! "$1" =~ ^[0-9]+$ ]]; then
@@ -118,7 +121,7 @@ for h in "${harnesses[@]}"; do
   status=0
   ASAN_OPTIONS=$asan "${nice_cmd[@]}" "$bin" "${flags[@]}" "${mode[@]}" -max_total_time="$seconds" \
     "$work" "$seeds" >"$log" 2>&1 || status=$?
-  if [[ -n ${leak_replay[$h]:-} ]]; then
+  if [[ -n ${leak_replay[$h]:-} && ${IBL_FUZZ_LEAK_REPLAY:-1} != 0 ]]; then
     echo "   $h: replaying the corpus with the leak check"
     # Full unwinding on every allocation makes each input several times slower again: the
     # replay's timeout is 120 s (a hang is the fuzzing's 25 s timeout above to find).
