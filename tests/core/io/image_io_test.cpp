@@ -665,7 +665,11 @@ TEST(LoadCorpus, ExrDataWindowOverTheBudgetRefusedBeforeOpening) {
   }
   // Within a larger budget the header passes the walk; OpenEXR's reader then fails to
   // allocate its buffers (std::bad_alloc, which escaped as an internal error), or finds the
-  // pixels missing: either way an ibl::Error naming the file.
+  // pixels missing: either way an ibl::Error naming the file. Not under AddressSanitizer,
+  // whose allocator aborts on the reader's request (360 GB) instead of throwing.
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer aborts on OpenEXR's 360 GB request instead of throwing bad_alloc";
+#endif
   ibl::LoadOptions big;
   big.max_pixels = std::int64_t{1} << 28;
   big.any_aspect = true;
