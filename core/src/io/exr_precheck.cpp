@@ -27,6 +27,12 @@ bool read_name(std::ifstream& in, std::string& out) {
   return true;
 }
 
+// A little-endian int32, as OpenEXR stores every integer.
+std::int32_t le32(const unsigned char* b) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
+                                   static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24);
+}
+
 }  // namespace
 
 void precheck_exr_header(const std::string& path, std::int64_t max_pixels) {
@@ -50,10 +56,7 @@ void precheck_exr_header(const std::string& path, std::int64_t max_pixels) {
       }
       unsigned char b[4];
       if (!in.read(reinterpret_cast<char*>(b), 4)) refuse(path, "attribute '" + name + "' has no size");
-      std::int32_t size = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
-                                                          static_cast<std::uint32_t>(b[1]) << 8 |
-                                                          static_cast<std::uint32_t>(b[2]) << 16 |
-                                                          static_cast<std::uint32_t>(b[3]) << 24);
+      std::int32_t size = le32(b);
       const std::int64_t left = file_size - static_cast<std::int64_t>(in.tellg());
       if (size < 0 || size > left) {
         refuse(path, "attribute '" + name + "' declares " + std::to_string(size) + " bytes, but " +
@@ -66,12 +69,7 @@ void precheck_exr_header(const std::string& path, std::int64_t max_pixels) {
         unsigned char box[16];
         if (!in.read(reinterpret_cast<char*>(box), 16)) refuse(path, "the header ends early");
         std::int64_t v[4];
-        for (int k = 0; k < 4; ++k) {
-          v[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(box[4 * k]) |
-                                           static_cast<std::uint32_t>(box[4 * k + 1]) << 8 |
-                                           static_cast<std::uint32_t>(box[4 * k + 2]) << 16 |
-                                           static_cast<std::uint32_t>(box[4 * k + 3]) << 24);
-        }
+        for (int k = 0; k < 4; ++k) v[k] = le32(box + 4 * k);
         const std::int64_t w = v[2] - v[0] + 1, h = v[3] - v[1] + 1;  // both < 2^33: no overflow
         if (w > 0 && h > 0 && w * h > max_pixels) {
           throw Error(ErrorCode::kTooLarge, "'" + path + "': its header declares " + std::to_string(w) + "x" +
