@@ -116,6 +116,14 @@ void run_prefilter(PrefilterArgs& a) {
                   r.seconds * 1e3, 100 * r.expected_error);
     }
   }
+  for (const ibl::PrefilteredMap& m : maps) {
+    if (!m.report.tolerance_met) {
+      const std::string& why = m.report.reason;
+      const std::size_t at = why.rfind("; the tolerance");
+      std::fprintf(stderr, "warning: %s: %s\n", m.lobe.name().c_str(),
+                   at == std::string::npos ? "the tolerance is not met" : why.substr(at + 2).c_str());
+    }
+  }
   std::printf("wrote %zu maps and %s in %.3f s (without the accuracy check)\n", result.made_count(),
               ibl::prefilter_manifest_path(a.output).c_str(), total_seconds);
 }

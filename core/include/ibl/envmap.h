@@ -47,9 +47,10 @@ class EnvMap {
   Rgb lookup(const Vec3& dir) const;
   // The value of the texel the direction falls in.
   Rgb lookup_nearest(const Vec3& dir) const;
+  // The mean of row y: for the first and last rows, the value lookup() gives at the pole.
+  Rgb row_mean(int y) const;
 
  private:
-  Rgb pole_mean(int y) const;
   int width_ = 0;
   int height_ = 0;
   Convention convention_ = Convention::kBlender;

@@ -69,6 +69,10 @@ struct AccuracyReport {
   int spots = 0;
   double peak = 0;              // the largest luminance of the output
   double expected_error = 0;    // predicted max error / peak, before measuring
+  // Whether the stated error (measured_max when verified, else expected_error) is within
+  // the tolerance. Auto refines until it is; when it cannot (max_width, the work limit, or a
+  // finer map no better), this is false and `reason` says why.
+  bool tolerance_met = true;
   bool verified = false;
   int probes = 0;
   double measured_mean = 0;     // mean |luminance error| / peak at the probes

@@ -97,6 +97,7 @@ struct ManifestMap {
   std::string detail;
   double peak_luminance = 0;
   double expected_max_error = 0;
+  bool tolerance_met = true;  // "tolerance_met" (sets written before it was recorded: true)
   bool verified = false;  // "measured" present
   int probes = 0;
   double measured_mean = 0;

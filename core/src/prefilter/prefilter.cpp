@@ -14,6 +14,7 @@
 #include "sphere/frame.h"
 #include "prefilter/probe_set.h"
 #include "prefilter/pyramid.h"
+#include "prefilter/readback_model.h"
 #include "sphere/rng.h"
 #include "prefilter/sampled.h"
 #include "sphere/sampling.h"
@@ -54,30 +55,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Predicted largest bilinear read-back error relative to the peak, for an output texel of
-// h radians and a lobe of angular radius sigma, on maps with a sun (the worst case).
-// Calibrated on sunrise.exr (DESIGN.md section 4 lists how concentrated it is), probes
-// around the sun: Phong lobes are smooth across texels, so linear interpolation errs as
-// C (h / sigma)^2 (C = 0.2 to 0.45 measured for n = 20 to 2048, so 0.45 here); lobes of
-// n < 4 have a kink
-// where a spot crosses the horizon of the lobe, and the error falls only as h / sigma
-// (C = 0.075 to 0.085 measured for diffuse).
-double predicted_readback_error(const Lobe& lobe, int width) {
-  if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
-  const double h = kTwoPi / width;
-  const double ratio = h / lobe.angular_radius();
-  if (lobe.exponent < 4.0) return 0.09 * ratio;
-  return 0.45 * ratio * ratio;
-}
-
-// Smallest power-of-two width (at least 16) whose predicted error is within 80% of the
-// tolerance, at most max_width.
-int choose_width(const Lobe& lobe, double tolerance, int max_width) {
-  int w = 16;
-  while (w < max_width && predicted_readback_error(lobe, w) > 0.8 * tolerance) w *= 2;
-  return std::min(w, max_width);
-}
-
 // Level of the spot-free pyramid whose texels are at most a sixth of the lobe's radius and
 // that keeps at least 32 rows: coarser levels add error (measured on sunrise.exr, n = 64:
 // 0.03% of the peak at a sixth, 0.2% at a third; on courtyard.exr the diffuse map erred by
@@ -100,19 +77,11 @@ double peak_luminance(const EnvMap& m) {
   return peak;
 }
 
-Rgb row_mean(const EnvMap& m, int y) {
-  double acc[3] = {0, 0, 0};
-  for (int x = 0; x < m.width(); ++x)
-    for (int k = 0; k < 3; ++k) acc[k] += m.at(x, y)[k];
-  return Rgb(static_cast<float>(acc[0] / m.width()), static_cast<float>(acc[1] / m.width()),
-             static_cast<float>(acc[2] / m.width()));
-}
-
 void set_row_means(const EnvMap& m, AccuracyReport& rep) {
   if (m.empty()) return;
   rep.has_row_means = true;
-  rep.first_row_mean = row_mean(m, 0);
-  rep.last_row_mean = row_mean(m, m.height() - 1);
+  rep.first_row_mean = m.row_mean(0);
+  rep.last_row_mean = m.row_mean(m.height() - 1);
 }
 
 // The SH band limit for a lobe: the factors beyond it are below a quarter of the tolerance,
@@ -153,6 +122,7 @@ struct Shared {
   int chain_bands = 0;                       // the largest band any lobe of the call needs
   int chain_lobes = 1;
   double work = 0;  // the estimated multiply-adds of the sums run so far (sum_work)
+  std::unique_ptr<ReadbackModel> model;      // the error model's view of the source
 };
 
 // The number of spots to split off (PrefilterSettings::max_spots).
@@ -174,6 +144,35 @@ void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
   const auto t0 = Clock::now();
   s.coeffs = sh_project(s.split->residual, bands, progress);
   s.projection_seconds = since(t0);
+}
+
+const ReadbackModel& ensure_model(Shared& s) {
+  if (s.model) return *s.model;
+  ensure_split(s);
+  auto m = std::make_unique<ReadbackModel>();
+  m->spots = s.split->spots;
+  m->source_width = s.source.width();
+  m->source_height = s.source.height();
+  m->convention = s.source.convention();
+  const EnvMap& r = s.split->residual;
+  double sum = 0;
+  for (int y = 0; y < r.height(); ++y) {
+    double row = 0;
+    for (int x = 0; x < r.width(); ++x) row += luminance(r.at(x, y));
+    sum += row * r.texel_solid_angle(y);
+  }
+  m->residual_mean = sum / (4.0 * kPi);
+  s.model = std::move(m);
+  return *s.model;
+}
+
+// The smallest power-of-two width (at least 16) whose predicted read-back error
+// (readback_model.h) is within 80% of the tolerance, at most max_width.
+int choose_width(Shared& shared, const Lobe& lobe, double tolerance, int max_width) {
+  const ReadbackModel& model = ensure_model(shared);
+  int w = 16;
+  while (w < max_width && predicted_readback_error(model, lobe, w, -1.0) > 0.8 * tolerance) w *= 2;
+  return std::min(w, max_width);
 }
 
 // The level of the spot-free pyramid the pyramid method sums for `lobe`.
@@ -320,7 +319,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   rep.seconds = since(t0);
   rep.peak = peak_luminance(result.map);
   set_row_means(result.map, rep);
-  rep.expected_error = predicted_readback_error(lobe, rep.width);
+  rep.expected_error = predicted_readback_error(ensure_model(shared), lobe, rep.width, rep.peak);
   // Monte Carlo adds its noise: the largest of thousands of texel errors reaches about three
   // to four standard errors; the percentile estimate of sampled.h already leans high.
   if (method == Method::kSampled && rep.peak > 0) rep.expected_error += 3.0 * sampled_std_error / rep.peak;
@@ -465,7 +464,7 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
       return !progress || progress((static_cast<double>(i) + f * (settings.verify ? 0.7 : 1.0)) / total);
     };
     const int width = settings.width > 0 ? settings.width
-                                         : choose_width(lobe, settings.tolerance, auto_max_width);
+                                         : choose_width(shared, lobe, settings.tolerance, auto_max_width);
     Method method = settings.method;
     std::string reason;
     if (method == Method::kAuto) {
@@ -509,6 +508,20 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
         reason = finer.report.reason;
         pm = std::move(finer);
       }
+    }
+    // Say so when the tolerance is not met (issue 18): the map is the best auto could make
+    // within its limits, and the report keeps the reason it stopped.
+    AccuracyReport& rep = pm.report;
+    const double stated = rep.verified ? rep.measured_max : rep.expected_error;
+    if (lobe.kind != Lobe::Kind::kMirror && stated > settings.tolerance) {
+      rep.tolerance_met = false;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "; the tolerance %.3g is not met: %s error %.3g at width %d%s",
+                    settings.tolerance, rep.verified ? "measured" : "expected", stated, rep.width,
+                    settings.method != Method::kAuto || settings.width > 0
+                        ? " (the method or width was set, so auto did not refine)"
+                        : (rep.width * 2 > max_width ? " (max_width reached)" : ""));
+      rep.reason += buf;
     }
     if (progress && !progress((static_cast<double>(i) + 1.0) / total)) {
       throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");

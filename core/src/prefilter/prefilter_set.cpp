@@ -80,6 +80,7 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file, const
   if (r.sh_bands) j["sh_bands"] = r.sh_bands;
   j["peak_luminance"] = r.peak;
   j["expected_max_error"] = r.expected_error;
+  j["tolerance_met"] = r.tolerance_met;
   if (r.verified) {
     j["measured"] = {{"probes", r.probes},
                      {"mean_error", r.measured_mean},
@@ -405,6 +406,7 @@ AccuracyReport ManifestMap::report() const {
   r.spots = spots;
   r.peak = peak_luminance;
   r.expected_error = expected_max_error;
+  r.tolerance_met = tolerance_met;
   r.verified = verified;
   r.probes = probes;
   r.measured_mean = measured_mean;
@@ -460,6 +462,10 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
     mm.detail = string_field(e, "detail", path);
     mm.peak_luminance = number_field(e, "peak_luminance", path);
     mm.expected_max_error = number_field(e, "expected_max_error", path);
+    if (e.contains("tolerance_met")) {
+      if (!e["tolerance_met"].is_boolean()) corrupt(path, "'tolerance_met' is not true or false");
+      mm.tolerance_met = e["tolerance_met"].get<bool>();
+    }
     mm.seconds = number_field(e, "seconds", path);
     const auto measured = e.find("measured");
     if (measured != e.end()) {

@@ -185,13 +185,17 @@ void check_case(const Case& c) {
       for (int x = 0; x < pm.map.width(); ++x) peak = std::max(peak, luminance(pm.map.at(x, y)));
     const double real = *std::max_element(err.begin(), err.end()) / peak;
     const AccuracyReport& r = pm.report;
-    std::printf("[ measured ] %4d wide, sun at %4.1f deg%s: %-11s %-7s %4dx%-4d stated %.4f%% (at %s) real %.4f%% (%zu probes)\n",
+    std::printf("[ measured ] %4d wide, sun at %4.1f deg%s: %-11s %-7s %4dx%-4d stated %.4f%% (at %s) model %.4f%% real %.4f%% (%zu probes)\n",
                 c.width, c.elevation, c.azimuth < -360 ? " on the seam" : "", pm.lobe.name().c_str(),
                 method_name(r.method), r.width, r.height, 100 * r.measured_max, r.worst_site.c_str(),
-                100 * real, probes.size());
+                100 * r.expected_error, 100 * real, probes.size());
     EXPECT_LE(real, settings.tolerance) << pm.lobe.name() << " on " << c.width << " wide, sun at " << c.elevation;
     EXPECT_LE(real, 1.5 * r.measured_max) << pm.lobe.name() << " on " << c.width << " wide, sun at "
                                           << c.elevation << ": the check stated " << r.measured_max;
+    // The error model (readback_model.h), what the manifest states when the check is off.
+    EXPECT_LE(real, 1.5 * r.expected_error) << pm.lobe.name() << " on " << c.width << " wide, sun at "
+                                            << c.elevation << ": the model predicted " << r.expected_error;
+    EXPECT_TRUE(r.tolerance_met) << r.reason;
   }
 }
 

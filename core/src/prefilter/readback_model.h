@@ -1,0 +1,57 @@
+// The error model: how far a prefiltered map read back by EnvMap::lookup can stray from the
+// exact texel sum, predicted before the map is made (auto's width) and stated when the
+// accuracy check is off.
+//
+// Why a point source: the exact texel sum of one bright texel of power P (excess radiance
+// x solid angle) at direction s is P k(r . s), the lobe's own kernel (lobe.h). A map stores
+// that at its texel centres and the lookup reads between them; the difference is the
+// read-back error of a point, the sharpest thing a map can hold at any input size. So the
+// model evaluates it, for the actual output grid, the actual spot and the lookup's own rule
+// (lookup_footprint, equirect.h: bilinear, the seam's wrap, the blend toward the pole):
+//   E(s) = max over r near s (and across the horizon r . s = 0, where k has a kink for
+//          small n) of |lookup of k(. s) - k(r . s)| / k(1)
+// and the map's predicted error is max over the brightest clusters i of c_i E(s_i), with the
+// concentration c_i = P_i k(1) / peak, the share of the map's peak the cluster makes. A
+// sun's disk or a lamp's panel is smoother than a point, so this leans high for them.
+//
+// The spot-free rest (the residual, at most 16x the mean radiance) is smooth on the lobe's
+// scale; it adds kBackground x (1 - c) of the point error, calibrated on the eight
+// blender-data maps and the synthetic suns of issue 18 (docs/accuracy.md).
+#pragma once
+
+#include <vector>
+
+#include "ibl/convention.h"
+#include "ibl/lobe.h"
+#include "ibl/types.h"
+#include "prefilter/spots.h"
+
+namespace ibl {
+
+// Spots merged into points: each cluster holds the spots within `radius` (radians) of its
+// brightest one, at their luminance-power-weighted mean direction; at most `max_clusters`,
+// brightest first. power = sum of luminance(excess) x texel solid angle.
+struct PointSource {
+  Vec3 dir;
+  double power = 0;
+};
+std::vector<PointSource> spot_clusters(const std::vector<Spot>& spots, int source_width, int source_height,
+                                       Convention c, double radius, int max_clusters);
+
+// E(s) above, for a map of width x height (width / 2 rows) in convention c.
+double point_readback_error(const Lobe& lobe, Convention c, int width, int height, const Vec3& s);
+
+// What the model needs of the source, computed once per prefilter call.
+struct ReadbackModel {
+  std::vector<Spot> spots;        // the split-off spots (spots.h)
+  int source_width = 0, source_height = 0;
+  Convention convention = Convention::kBlender;
+  double residual_mean = 0;       // solid-angle mean luminance of the spot-free map
+};
+
+// The predicted largest read-back error of `lobe`'s map at `width`, relative to `peak`, the
+// map's peak luminance (<= 0: estimated as the brightest cluster's k(1) P + the residual's
+// mean, for choosing a width before the map exists).
+double predicted_readback_error(const ReadbackModel& model, const Lobe& lobe, int width, double peak);
+
+}  // namespace ibl
