@@ -164,10 +164,11 @@ int main(int argc, char** argv) {
                      src.width(), pm.lobe.name().c_str(), method_name(r.method), r.width, r.probes,
                      r.measured_max, r.expected_error, real, r.measured_max > 0 ? real / r.measured_max : 0.0,
                      probes[worst].where, probes.size(), r.seconds, r.verify_seconds);
-        std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
+        std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% model %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
                     pm.lobe.name().c_str(), method_name(r.method), r.width, 100 * r.measured_max,
-                    100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");
+                    100 * r.expected_error, 100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");
         std::fflush(stdout);
+        std::fflush(csv);  // a long audit stopped early keeps its rows
       }
       std::printf("%s: prefilter with check %.2f s\n", name.c_str(), total);
     }

@@ -98,6 +98,23 @@ def main():
     # replaced, which needs --force.
     rc, so, se, problem = run_ibl(a.ibl, base + ["--exponents", "4", "--reuse", "--tolerance", "0.001"])
     f.check(problem is None and rc == 1 and "exists" in se, f"a tighter tolerance is not reused: rc {rc} {se}")
+
+    # A width set by hand that cannot meet the tolerance: the maps are written, and both the
+    # command and the manifest say the tolerance is not met (the half sky's kink at the
+    # horizon errs by about h / 4 of the slope on a 16-wide map, 5% of the peak).
+    coarse = os.path.join(a.scratch, "coarse")
+    rc, so, se, problem = run_ibl(a.ibl, ["prefilter", src, "-o", coarse, "--method", "exact", "--width", "16",
+                                          "--exponents", ""])
+    f.check(problem is None and rc == 0, f"a coarse prefilter runs: rc {rc} {problem} {se}")
+    f.check("warning: diffuse: the tolerance 0.005 is not met: measured error" in se and "width 16" in se,
+            f"the command warns that the tolerance is not met: {se!r}")
+    if rc == 0:
+        m = json.load(open(os.path.join(coarse, "manifest.json")))
+        e = [e for e in m["maps"] if e["lobe"] == "diffuse"][0]
+        f.check(e["tolerance_met"] is False and e["measured"]["max_error"] > 0.005 and "not met" in e["reason"],
+                f"the manifest says so: {e.get('tolerance_met')} {e['measured']['max_error']} {e.get('reason')!r}")
+        f.check(all(e["tolerance_met"] is True for e in json.load(open(os.path.join(out, "manifest.json")))["maps"]),
+                "the maps that meet it say so")
     return f.finish("ibl prefilter")
 
 
