@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot write %s\n", argv[1]);
     return 1;
   }
-  std::fprintf(csv, "map,source_width,lobe,method,width,probes,stated_max,expected_max,real_max,real_over_stated,worst_at,dense_probes,seconds,verify_seconds\n");
+  std::fprintf(csv, "map,source_width,lobe,method,width,probes,stated_max,expected_max,real_max,real_over_stated,worst_at,worst_cos_to_brightest,worst_polar_deg,dense_probes,seconds,verify_seconds\n");
   try {
     for (const std::string& name : maps) {
       const EnvMap src = name.rfind("synthetic:", 0) == 0 ? synthetic_sun_map(name) : load_envmap(name).map;
@@ -160,10 +160,16 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < err.size(); ++i) if (err[i] > err[worst]) worst = i;
         const double real = peak > 0 ? err[worst] / peak : 0;
         const AccuracyReport& r = pm.report;
-        std::fprintf(csv, "%s,%d,%s,%s,%d,%d,%.6g,%.6g,%.6g,%.4g,%s,%zu,%.4f,%.4f\n", name.c_str(),
+        // Where the worst probe lies: its cosine to the brightest source texel (0 on that
+        // texel's horizon) and its polar angle.
+        const std::vector<Vec3> top = brightest_directions(src, 1, 0.0);
+        const Vec3& wd = probes[worst].dir;
+        const double worst_cos = top.empty() ? 0.0 : wd.dot(top[0]);
+        const double worst_polar = std::acos(std::clamp(wd.z, -1.0, 1.0)) * 180.0 / kPi;
+        std::fprintf(csv, "%s,%d,%s,%s,%d,%d,%.6g,%.6g,%.6g,%.4g,%s,%.5f,%.3f,%zu,%.4f,%.4f\n", name.c_str(),
                      src.width(), pm.lobe.name().c_str(), method_name(r.method), r.width, r.probes,
                      r.measured_max, r.expected_error, real, r.measured_max > 0 ? real / r.measured_max : 0.0,
-                     probes[worst].where, probes.size(), r.seconds, r.verify_seconds);
+                     probes[worst].where, worst_cos, worst_polar, probes.size(), r.seconds, r.verify_seconds);
         std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% model %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
                     pm.lobe.name().c_str(), method_name(r.method), r.width, 100 * r.measured_max,
                     100 * r.expected_error, 100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");

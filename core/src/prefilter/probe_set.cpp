@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ibl/equirect.h"
+#include "prefilter/readback_model.h"
 #include "sphere/frame.h"
 #include "sphere/rng.h"
 #include "sphere/sampling.h"
@@ -100,39 +101,53 @@ void add_spots(ProbeSet& set, const EnvMap& source, const EnvMap& out, const Lob
   }
 }
 
-// On the great circles 90 degrees from the brightest source texels, where a lobe whose
-// kernel has a kink at t = 0 (diffuse) bends most. Bilinear reconstruction of c max(0, t)
-// errs, at a point on the kink (t = 0), by c sum_i w_i max(0, t_i) over the four texel
-// centres around it (w_i the bilinear weights, t_i their cos to the spot: the weighted t_i sum
-// to 0 there), so of 32 candidates per probe on each circle the worst by that sum are kept.
-void add_horizon(ProbeSet& set, const EnvMap& source, const EnvMap& out, int n, Pcg32& rng) {
+// On and beside the great circles 90 degrees from the brightest source texels, where a
+// lobe whose kernel has a kink at t = 0 (diffuse) bends most. A spot's map is about c k(t)
+// there, so the candidates are ranked by the read-back error of a point's kernel on the
+// output grid (readback_model.h PointMap, the lookup's own rule): on the circle it is
+// sum_i w_i max(0, t_i) over the four texel centres around it, and it is also weighed a
+// quarter and a half texel to either side and inside the polar caps, where the circle of a
+// spot near the horizon crosses both poles (the candidates once skipped the caps, and the
+// check stated 0.097% where a sun on the horizon of a 512-wide map erred by 0.145%).
+void add_horizon(ProbeSet& set, const EnvMap& source, const EnvMap& out, const Lobe& lobe, int n, Pcg32& rng) {
   const std::vector<Vec3> centres = brightest_directions(source, 4, 0.25 * kPi);
   if (centres.empty() || n <= 0) return;
   const int w = out.width(), h = out.height();
+  const double texel = kPi / h;
+  // Half the probes go to the worst candidates overall, and half are spread: each circle is
+  // cut into arcs, one probe per arc at its worst candidate. The ranking alone put every
+  // probe where the point's error peaks (near a pole) and none where a disk's kink crossing
+  // the equator erred most (stated 0.097%, real 0.145%); the arcs alone missed the peak.
+  const int arcs = std::max(1, n / 2 / static_cast<int>(centres.size()));
+  constexpr int kPerArc = 16;
   struct Candidate { double badness; Vec3 dir; };
   std::vector<Candidate> cands;
-  const int per_centre = 32 * n / static_cast<int>(centres.size()) + 1;
   for (const Vec3& c : centres) {
+    PointMap point(lobe, out.convention(), w, h, c);
     const Frame f = make_frame(c);
     const double offset = rng.next_double();
-    for (int i = 0; i < per_centre; ++i) {
-      const double phi = kTwoPi * (i + offset) / per_centre;
-      const Vec3 d = f.to_world(Vec3(std::cos(phi), std::sin(phi), 0.0));
-      const Vec2 st = direction_to_image(out.convention(), d);
-      const double fx = st.x * w - 0.5, fy = st.y * h - 0.5;
-      const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
-      if (y0 < 0 || y0 + 1 >= h) continue;  // the polar caps have their own probes
-      const double ax = fx - x0, ay = fy - y0;
-      double bad = 0;
-      for (int k = 0; k < 4; ++k) {
-        const int xx = ((x0 + (k & 1)) % w + w) % w, yy = y0 + (k >> 1);
-        const double wk = ((k & 1) ? ax : 1.0 - ax) * ((k >> 1) ? ay : 1.0 - ay);
-        bad += wk * std::max(0.0, c.dot(out.texel_direction(xx, yy)));
+    for (int a = 0; a < arcs; ++a) {
+      double worst = -1;
+      Vec3 best = c;
+      for (int i = 0; i < kPerArc; ++i) {
+        const double phi = kTwoPi * (a * kPerArc + i + offset) / (arcs * kPerArc);
+        const Vec3 around = f.to_world(Vec3(std::cos(phi), std::sin(phi), 0.0));
+        for (double across : {-0.5, -0.25, 0.0, 0.25, 0.5}) {
+          const double t = across * texel;
+          const Vec3 d = (around * std::sqrt(1.0 - t * t) + c * t).normalized();
+          const double bad = point.error(d);
+          cands.push_back({bad, d});
+          if (bad > worst) {
+            worst = bad;
+            best = d;
+          }
+        }
       }
-      cands.push_back({bad, d});
+      set.add(best, ProbeSite::kHorizon);
     }
   }
-  const std::size_t keep = std::min<std::size_t>(cands.size(), static_cast<std::size_t>(n));
+  const std::size_t rest = static_cast<std::size_t>(std::max(0, n - arcs * static_cast<int>(centres.size())));
+  const std::size_t keep = std::min(cands.size(), rest);
   std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(keep), cands.end(),
                     [](const Candidate& a, const Candidate& b) { return a.badness > b.badness; });
   for (std::size_t i = 0; i < keep; ++i) set.add(cands[i].dir, ProbeSite::kHorizon);
@@ -202,7 +217,7 @@ ProbeSet accuracy_probes(const EnvMap& source, const EnvMap& out, const Lobe& lo
   // at t = 0) share the spots' quarter with the horizon.
   if (lobe.exponent < 2.0) {
     add_spots(set, source, out, lobe, quarter / 2, rng);
-    add_horizon(set, source, out, quarter - quarter / 2, rng);
+    add_horizon(set, source, out, lobe, quarter - quarter / 2, rng);
   } else {
     add_spots(set, source, out, lobe, quarter, rng);
   }

@@ -8,6 +8,31 @@
 
 namespace ibl {
 
+PointMap::PointMap(const Lobe& lobe, Convention c, int width, int height, const Vec3& s)
+    : lobe_(lobe), c_(c), w_(width), h_(height), s_(s), k1_(lobe.kernel(1.0)) {}
+
+double PointMap::read(const Vec3& r) {
+  const LookupFootprint f = lookup_footprint(c_, w_, h_, r);
+  return row(f, f.row_a, f.pole_a) * (1.0 - f.b) + row(f, f.row_b, f.pole_b) * f.b;
+}
+
+double PointMap::shape(double t) const { return k1_ > 0 ? lobe_.kernel(std::clamp(t, -1.0, 1.0)) / k1_ : 0.0; }
+
+double PointMap::texel(int x, int y) const { return shape(texel_direction(c_, w_, h_, x, y).dot(s_)); }
+
+double PointMap::row(const LookupFootprint& f, int y, bool pole) {
+  if (!pole) return texel(f.x0, y) * (1.0 - f.ax) + texel(f.x1, y) * f.ax;
+  // The rows next to the poles are read as their means there, computed once when a probe
+  // first needs them.
+  double& mean = y == 0 ? top_ : bottom_;
+  if (mean < 0) {
+    double sum = 0;
+    for (int x = 0; x < w_; ++x) sum += texel(x, y);
+    mean = sum / w_;
+  }
+  return mean;
+}
+
 namespace {
 
 // The spot-free rest's share of the point error (readback_model.h), fitted so that the
@@ -17,43 +42,6 @@ constexpr double kBackground = 0.25;
 // The clusters the predicted error looks at: the brightest few carry the peak.
 constexpr int kClusters = 8;
 
-// A point's kernel around s, normalised to 1 at s, and read back as lookup() reads a map
-// holding it at its texel centres. The two rows next to the poles are read as their means
-// there, computed once when a probe first needs them.
-class PointMap {
- public:
-  PointMap(const Lobe& lobe, Convention c, int width, int height, const Vec3& s)
-      : lobe_(lobe), c_(c), w_(width), h_(height), s_(s), k1_(lobe.kernel(1.0)) {}
-
-  double exact(const Vec3& r) const { return shape(r.dot(s_)); }
-
-  double read(const Vec3& r) {
-    const LookupFootprint f = lookup_footprint(c_, w_, h_, r);
-    return row(f, f.row_a, f.pole_a) * (1.0 - f.b) + row(f, f.row_b, f.pole_b) * f.b;
-  }
-
- private:
-  double shape(double t) const { return k1_ > 0 ? lobe_.kernel(std::clamp(t, -1.0, 1.0)) / k1_ : 0.0; }
-  double texel(int x, int y) const { return shape(texel_direction(c_, w_, h_, x, y).dot(s_)); }
-  double row(const LookupFootprint& f, int y, bool pole) {
-    if (!pole) return texel(f.x0, y) * (1.0 - f.ax) + texel(f.x1, y) * f.ax;
-    double& mean = y == 0 ? top_ : bottom_;
-    if (mean < 0) {
-      double sum = 0;
-      for (int x = 0; x < w_; ++x) sum += texel(x, y);
-      mean = sum / w_;
-    }
-    return mean;
-  }
-
-  const Lobe& lobe_;
-  Convention c_;
-  int w_, h_;
-  Vec3 s_;
-  double k1_;
-  double top_ = -1, bottom_ = -1;
-};
-
 double max_error_near(PointMap& pm, const Vec3& s, double step, int half) {
   // A grid of (2 half + 1)^2 probes, `step` apart in s's tangent plane: sub-texel phases
   // around the peak, where a smooth lobe's curvature (and so the bilinear error) is largest.
@@ -62,7 +50,7 @@ double max_error_near(PointMap& pm, const Vec3& s, double step, int half) {
   for (int i = -half; i <= half; ++i) {
     for (int j = -half; j <= half; ++j) {
       const Vec3 r = (s + f.t * (i * step) + f.b * (j * step)).normalized();
-      worst = std::max(worst, std::fabs(pm.read(r) - pm.exact(r)));
+      worst = std::max(worst, pm.error(r));
     }
   }
   return worst;
@@ -80,7 +68,7 @@ double max_error_on_horizon(PointMap& pm, const Vec3& s, double step) {
     for (int i = -4; i <= 4; ++i) {
       const double t = i * 0.25 * step;
       const Vec3 r = (out * std::sqrt(1.0 - t * t) + s * t).normalized();
-      worst = std::max(worst, std::fabs(pm.read(r) - pm.exact(r)));
+      worst = std::max(worst, pm.error(r));
     }
   }
   return worst;

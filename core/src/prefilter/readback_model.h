@@ -19,9 +19,11 @@
 // blender-data maps and the synthetic suns of issue 18 (docs/accuracy.md).
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "ibl/convention.h"
+#include "ibl/equirect.h"
 #include "ibl/lobe.h"
 #include "ibl/types.h"
 #include "prefilter/spots.h"
@@ -37,6 +39,28 @@ struct PointSource {
 };
 std::vector<PointSource> spot_clusters(const std::vector<Spot>& spots, int source_width, int source_height,
                                        Convention c, double radius, int max_clusters);
+
+// A point's kernel around s, normalised to 1 at s, as a width x height map holds it at its
+// texel centres and lookup() reads it back (lookup_footprint). Not thread-safe (it caches the
+// pole rows' means).
+class PointMap {
+ public:
+  PointMap(const Lobe& lobe, Convention c, int width, int height, const Vec3& s);
+  double exact(const Vec3& r) const { return shape(r.dot(s_)); }
+  double read(const Vec3& r);
+  double error(const Vec3& r) { return std::fabs(read(r) - exact(r)); }
+
+ private:
+  double shape(double t) const;
+  double texel(int x, int y) const;
+  double row(const LookupFootprint& f, int y, bool pole);
+  Lobe lobe_;
+  Convention c_;
+  int w_, h_;
+  Vec3 s_;
+  double k1_;
+  double top_ = -1, bottom_ = -1;
+};
 
 // E(s) above, for a map of width x height (width / 2 rows) in convention c.
 double point_readback_error(const Lobe& lobe, Convention c, int width, int height, const Vec3& s);
