@@ -27,6 +27,8 @@
 #include "ibl/prefilter.h"
 #include "prefilter/exact.h"
 #include "prefilter/probe_set.h"
+#include "prefilter/readback_model.h"
+#include "prefilter/spots.h"
 #include "sphere/frame.h"
 #include "sphere/rng.h"
 #include "sphere/sampling.h"
@@ -139,7 +141,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot write %s\n", argv[1]);
     return 1;
   }
-  std::fprintf(csv, "map,source_width,lobe,method,width,probes,stated_max,expected_max,real_max,real_over_stated,worst_at,worst_cos_to_brightest,worst_polar_deg,dense_probes,seconds,verify_seconds\n");
+  std::fprintf(csv, "map,source_width,lobe,method,width,probes,stated_max,expected_max,real_max,real_over_stated,worst_at,worst_cos_to_brightest,worst_polar_deg,model_spots,model_rest,concentration,dense_probes,seconds,verify_seconds\n");
   try {
     for (const std::string& name : maps) {
       const EnvMap src = name.rfind("synthetic:", 0) == 0 ? synthetic_sun_map(name) : load_envmap(name).map;
@@ -147,6 +149,9 @@ int main(int argc, char** argv) {
       const std::vector<PrefilteredMap> out = prefilter(src, lobes, settings);
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const LuminanceTable table(src, settings.neglect);
+      // The error model's parts (readback_model.h), from the same split the prefilter makes.
+      const ReadbackModel model = make_readback_model(
+          src, split_spots(src, settings.max_spots >= 0 ? settings.max_spots : default_spot_cap(src), settings.spot_ratio));
       for (const PrefilteredMap& pm : out) {
         const std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, 7);
         std::vector<double> ref(probes.size()), err(probes.size());
@@ -166,10 +171,11 @@ int main(int argc, char** argv) {
         const Vec3& wd = probes[worst].dir;
         const double worst_cos = top.empty() ? 0.0 : wd.dot(top[0]);
         const double worst_polar = std::acos(std::clamp(wd.z, -1.0, 1.0)) * 180.0 / kPi;
-        std::fprintf(csv, "%s,%d,%s,%s,%d,%d,%.6g,%.6g,%.6g,%.4g,%s,%.5f,%.3f,%zu,%.4f,%.4f\n", name.c_str(),
+        const ReadbackPrediction parts = predict_readback(model, pm.lobe, r.width, r.peak);
+        std::fprintf(csv, "%s,%d,%s,%s,%d,%d,%.6g,%.6g,%.6g,%.4g,%s,%.5f,%.3f,%.6g,%.6g,%.4f,%zu,%.4f,%.4f\n", name.c_str(),
                      src.width(), pm.lobe.name().c_str(), method_name(r.method), r.width, r.probes,
                      r.measured_max, r.expected_error, real, r.measured_max > 0 ? real / r.measured_max : 0.0,
-                     probes[worst].where, worst_cos, worst_polar, probes.size(), r.seconds, r.verify_seconds);
+                     probes[worst].where, worst_cos, worst_polar, parts.spots, parts.rest, parts.concentration, probes.size(), r.seconds, r.verify_seconds);
         std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% model %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
                     pm.lobe.name().c_str(), method_name(r.method), r.width, 100 * r.measured_max,
                     100 * r.expected_error, 100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");

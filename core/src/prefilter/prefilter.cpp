@@ -125,16 +125,10 @@ struct Shared {
   std::unique_ptr<ReadbackModel> model;      // the error model's view of the source
 };
 
-// The number of spots to split off (PrefilterSettings::max_spots).
-int spot_cap(const EnvMap& source, int max_spots) {
-  if (max_spots >= 0) return max_spots;
-  return static_cast<int>(std::clamp<std::size_t>(source.texel_count() / 256, 1, std::size_t(1) << 30));
-}
-
 void ensure_split(Shared& s) {
   if (s.split) return;
   s.split = std::make_unique<SpotSplit>(
-      split_spots(s.source, spot_cap(s.source, s.settings.max_spots), s.settings.spot_ratio));
+      split_spots(s.source, s.settings.max_spots >= 0 ? s.settings.max_spots : default_spot_cap(s.source), s.settings.spot_ratio));
   s.residual_pyramid = build_pyramid(s.split->residual, 4);
 }
 
@@ -149,20 +143,7 @@ void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
 const ReadbackModel& ensure_model(Shared& s) {
   if (s.model) return *s.model;
   ensure_split(s);
-  auto m = std::make_unique<ReadbackModel>();
-  m->spots = s.split->spots;
-  m->source_width = s.source.width();
-  m->source_height = s.source.height();
-  m->convention = s.source.convention();
-  const EnvMap& r = s.split->residual;
-  double sum = 0;
-  for (int y = 0; y < r.height(); ++y) {
-    double row = 0;
-    for (int x = 0; x < r.width(); ++x) row += luminance(r.at(x, y));
-    sum += row * r.texel_solid_angle(y);
-  }
-  m->residual_mean = sum / (4.0 * kPi);
-  s.model = std::move(m);
+  s.model = std::make_unique<ReadbackModel>(make_readback_model(s.source, *s.split));
   return *s.model;
 }
 

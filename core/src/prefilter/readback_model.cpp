@@ -133,8 +133,26 @@ double point_readback_error(const Lobe& lobe, Convention c, int width, int heigh
   return worst;
 }
 
-double predicted_readback_error(const ReadbackModel& model, const Lobe& lobe, int width, double peak) {
-  if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
+ReadbackModel make_readback_model(const EnvMap& source, const SpotSplit& split) {
+  ReadbackModel m;
+  m.spots = split.spots;
+  m.source_width = source.width();
+  m.source_height = source.height();
+  m.convention = source.convention();
+  const EnvMap& r = split.residual;
+  double sum = 0;
+  for (int y = 0; y < r.height(); ++y) {
+    double row = 0;
+    for (int x = 0; x < r.width(); ++x) row += luminance(r.at(x, y));
+    sum += row * r.texel_solid_angle(y);
+  }
+  m.residual_mean = sum / (4.0 * kPi);
+  return m;
+}
+
+ReadbackPrediction predict_readback(const ReadbackModel& model, const Lobe& lobe, int width, double peak) {
+  ReadbackPrediction out;
+  if (lobe.kind == Lobe::Kind::kMirror) return out;
   const int height = std::max(1, width / 2);
   const double k1 = lobe.kernel(1.0);
   // Spots closer than this act as one point for the error: half the lobe's radius for a
@@ -147,18 +165,17 @@ double predicted_readback_error(const ReadbackModel& model, const Lobe& lobe, in
   double brightest = 0;
   for (const PointSource& p : clusters) brightest = std::max(brightest, p.power * k1);
   const double ref_peak = peak > 0 ? peak : brightest + model.residual_mean;
-  if (!(ref_peak > 0)) return 0.0;
-  double spots = 0;
-  double c_max = 0;
+  if (!(ref_peak > 0)) return out;
   for (const PointSource& p : clusters) {
     const double c = std::min(1.0, p.power * k1 / ref_peak);
-    c_max = std::max(c_max, c);
-    spots = std::max(spots, c * point_readback_error(lobe, model.convention, width, height, p.dir));
+    out.concentration = std::max(out.concentration, c);
+    out.spots = std::max(out.spots, c * point_readback_error(lobe, model.convention, width, height, p.dir));
   }
   // The smooth rest: a generic placement 30 degrees above the horizon, off the seam.
   const Vec3 generic = image_to_direction(model.convention, 0.3, 1.0 / 3.0);
-  const double rest = kBackground * (1.0 - c_max) * point_readback_error(lobe, model.convention, width, height, generic);
-  return spots + rest;
+  out.rest = kBackground * (1.0 - out.concentration) *
+             point_readback_error(lobe, model.convention, width, height, generic);
+  return out;
 }
 
 }  // namespace ibl

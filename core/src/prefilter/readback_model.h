@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "ibl/convention.h"
+#include "ibl/envmap.h"
 #include "ibl/equirect.h"
 #include "ibl/lobe.h"
 #include "ibl/types.h"
@@ -73,9 +74,21 @@ struct ReadbackModel {
   double residual_mean = 0;       // solid-angle mean luminance of the spot-free map
 };
 
+// The model of a source and its spot split (the spots and the residual's mean).
+ReadbackModel make_readback_model(const EnvMap& source, const SpotSplit& split);
+
 // The predicted largest read-back error of `lobe`'s map at `width`, relative to `peak`, the
 // map's peak luminance (<= 0: estimated as the brightest cluster's k(1) P + the residual's
-// mean, for choosing a width before the map exists).
-double predicted_readback_error(const ReadbackModel& model, const Lobe& lobe, int width, double peak);
+// mean, for choosing a width before the map exists): spots + rest.
+struct ReadbackPrediction {
+  double spots = 0;          // max over clusters of c_i E(s_i)
+  double rest = 0;           // kBackground (1 - c_max) E(generic placement)
+  double concentration = 0;  // c_max
+  double total() const { return spots + rest; }
+};
+ReadbackPrediction predict_readback(const ReadbackModel& model, const Lobe& lobe, int width, double peak);
+inline double predicted_readback_error(const ReadbackModel& model, const Lobe& lobe, int width, double peak) {
+  return predict_readback(model, lobe, width, peak).total();
+}
 
 }  // namespace ibl

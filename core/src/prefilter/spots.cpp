@@ -63,6 +63,10 @@ SpotSplit split_spots(const EnvMap& map, int max_spots, double ratio) {
   return out;
 }
 
+int default_spot_cap(const EnvMap& map) {
+  return static_cast<int>(std::clamp<std::size_t>(map.texel_count() / 256, 1, std::size_t(1) << 30));
+}
+
 namespace {
 
 // A spot, or a cluster of spots, as a point: its direction (polar angle and world azimuth,

@@ -35,6 +35,10 @@ struct SpotSplit {
 // spots.
 SpotSplit split_spots(const EnvMap& map, int max_spots = 2048, double ratio = 16.0);
 
+// The prefilter's number of spots (PrefilterSettings::max_spots = -1): one in 256 of the
+// map's texels, the same share of the sphere at every size.
+int default_spot_cap(const EnvMap& map);
+
 // Adds the spots' convolution with `lobe` to `out` (a map of any size in the same
 // convention as the source): out(r) += sum over spots of excess * integral over the spot's
 // texel of k(r . w) dw, with the same texel quadrature as the exact sum, over the output
