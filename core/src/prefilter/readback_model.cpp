@@ -35,9 +35,18 @@ double PointMap::row(const LookupFootprint& f, int y, bool pole) {
 
 namespace {
 
-// The spot-free rest's share of the point error (readback_model.h), fitted so that the
-// model covers the measured error of the maps without a dominant sun (docs/accuracy.md).
-constexpr double kBackground = 0.25;
+// The read-back error of a smooth map whose texels are h radians, for a lobe of angular
+// radius sigma, relative to its peak: the empirical model the project had before this one,
+// fitted on sunrise.exr's probes: linear interpolation errs as C (h / sigma)^2 on a lobe
+// smooth across texels (C = 0.2 to 0.45 measured for n = 20 to 2048), and as C h / sigma
+// where a lobe of n < 4 has a kink at its horizon (C = 0.075 to 0.085 for diffuse). It
+// stands for the spot-free rest, whose bright sky or walls are no points: on courtyard.exr
+// (a bright sky and no sun, c < 0.07 for every lobe) the point term alone predicted 0.07%
+// where Phong 20.2 erred by 0.42% (docs/accuracy.md).
+double smooth_readback_error(const Lobe& lobe, int width) {
+  const double ratio = (kTwoPi / width) / lobe.angular_radius();
+  return lobe.exponent < 4.0 ? 0.09 * ratio : 0.45 * ratio * ratio;
+}
 
 // The clusters the predicted error looks at: the brightest few carry the peak.
 constexpr int kClusters = 8;
@@ -165,16 +174,18 @@ ReadbackPrediction predict_readback(const ReadbackModel& model, const Lobe& lobe
   double brightest = 0;
   for (const PointSource& p : clusters) brightest = std::max(brightest, p.power * k1);
   const double ref_peak = peak > 0 ? peak : brightest + model.residual_mean;
-  if (!(ref_peak > 0)) return out;
+  if (!(ref_peak > 0)) {
+    out.rest = smooth_readback_error(lobe, width);
+    return out;
+  }
   for (const PointSource& p : clusters) {
     const double c = std::min(1.0, p.power * k1 / ref_peak);
     out.concentration = std::max(out.concentration, c);
     out.spots = std::max(out.spots, c * point_readback_error(lobe, model.convention, width, height, p.dir));
   }
-  // The smooth rest: a generic placement 30 degrees above the horizon, off the seam.
-  const Vec3 generic = image_to_direction(model.convention, 0.3, 1.0 / 3.0);
-  out.rest = kBackground * (1.0 - out.concentration) *
-             point_readback_error(lobe, model.convention, width, height, generic);
+  // The rest: the share of the peak the brightest cluster does not make, at the smooth
+  // map's error.
+  out.rest = (1.0 - out.concentration) * smooth_readback_error(lobe, width);
   return out;
 }
 

@@ -14,9 +14,11 @@
 // concentration c_i = P_i k(1) / peak, the share of the map's peak the cluster makes. A
 // sun's disk or a lamp's panel is smoother than a point, so this leans high for them.
 //
-// The spot-free rest (the residual, at most 16x the mean radiance) is smooth on the lobe's
-// scale; it adds kBackground x (1 - c) of the point error, calibrated on the eight
-// blender-data maps and the synthetic suns of issue 18 (docs/accuracy.md).
+// The spot-free rest (the residual, at most 16x the mean radiance) is no point: a bright sky
+// or a wall. It adds (1 - c_max) times the smooth model the prefilter used before, fitted on
+// sunrise.exr (0.09 h / sigma for lobes with a kink, 0.45 (h / sigma)^2 for the rest).
+// Calibrated on the eight blender-data maps and on synthetic suns at 512 to 4096 wide and
+// every elevation (docs/accuracy.md).
 #pragma once
 
 #include <cmath>
@@ -82,7 +84,7 @@ ReadbackModel make_readback_model(const EnvMap& source, const SpotSplit& split);
 // mean, for choosing a width before the map exists): spots + rest.
 struct ReadbackPrediction {
   double spots = 0;          // max over clusters of c_i E(s_i)
-  double rest = 0;           // kBackground (1 - c_max) E(generic placement)
+  double rest = 0;           // (1 - c_max) x the smooth model
   double concentration = 0;  // c_max
   double total() const { return spots + rest; }
 };
