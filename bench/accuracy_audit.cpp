@@ -11,7 +11,8 @@
 // 16 brightest source texels (out to three lobe radii) and, for lobes wide enough to have a
 // horizon kink (diffuse, low exponents), on the great circle 90 degrees from them. The
 // reference is the exact texel sum at each probe (exact.h). One CSV row per map and lobe:
-// stated (the manifest's max) against real max, and where the real max was found.
+// stated (the manifest's max) against real max, and where the real max was found: a site of
+// the check's own kinds (probe_set.h, sixteen times as many) or "dense ..." for the sets above.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -48,7 +49,7 @@ std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const 
   std::vector<Probe> out;
   Pcg32 rng(seed, 0x9e3779b9u);
   for (int i = 0; i < uniform; ++i) {
-    out.push_back({sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())), "uniform"});
+    out.push_back({sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())), "dense uniform"});
   }
   // The check's own kinds of probe (probe_set.h), sixteen times as many, another seed.
   const ProbeSet check = accuracy_probes(src, out_map, lobe, 16 * 256, seed + 1000);
@@ -60,7 +61,7 @@ std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const 
       const double theta = cap * rng.next_double();
       const double phi = kTwoPi * rng.next_double();
       const double z = pole == 0 ? std::cos(theta) : -std::cos(theta);
-      out.push_back({Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), z), "pole"});
+      out.push_back({Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), z), "dense pole"});
     }
   }
   // The seam: within one output texel of it, every latitude (the convention's seam is where
@@ -71,13 +72,13 @@ std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const 
     const double z = 2.0 * rng.next_double() - 1.0;
     const double phi = seam_phi + (rng.next_double() - 0.5) * 4.0 * kTwoPi / src.width();
     const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    out.push_back({Vec3(s * std::cos(phi), s * std::sin(phi), z), "seam"});
+    out.push_back({Vec3(s * std::cos(phi), s * std::sin(phi), z), "dense seam"});
   }
   // Around the brightest source texels, and on their lobe's horizon.
   for (const Vec3& c : brightest_directions(src, 16, 2.0 * kPi / src.height())) {
     const double reach = std::min(kPi, 3.0 * lobe.angular_radius());
     for (int i = 0; i < 300; ++i) {
-      out.push_back({sample_uniform_cone(c, 1.0 - std::cos(reach), Vec2(rng.next_double(), rng.next_double())), "spot"});
+      out.push_back({sample_uniform_cone(c, 1.0 - std::cos(reach), Vec2(rng.next_double(), rng.next_double())), "dense spot"});
     }
     if (lobe.exponent < 4.0) {
       const Frame f = make_frame(c);
@@ -85,7 +86,7 @@ std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const 
         const double phi = kTwoPi * rng.next_double();
         const double t = 0.1 * (rng.next_double() - 0.5);  // within ~3 degrees of it
         const double s = std::sqrt(1.0 - t * t);
-        out.push_back({f.to_world(Vec3(s * std::cos(phi), s * std::sin(phi), t)), "horizon"});
+        out.push_back({f.to_world(Vec3(s * std::cos(phi), s * std::sin(phi), t)), "dense horizon"});
       }
     }
   }

@@ -58,13 +58,18 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // Level of the spot-free pyramid whose texels are at most a sixth of the lobe's radius and
 // that keeps at least 32 rows: coarser levels add error (measured on sunrise.exr, n = 64:
 // 0.03% of the peak at a sixth, 0.2% at a third; on courtyard.exr the diffuse map erred by
-// 1% from a 16 x 8 level, whose 11-degree texels blur the lobe's horizon).
+// 1% from a 16 x 8 level, whose 11-degree texels blur the lobe's horizon). Lobes whose
+// kernel bends sharply at its horizon (n < 2) take a twelfth: a sharp edge of the sky (the
+// synthetic sky's horizon line) summed from 5.6-degree texels made the diffuse map err by
+// 0.21% of the peak where a 2.8-degree level erred by 0.17% and the exact sum by 0.16%, and
+// the check stated 0.14% (issue 18).
 int choose_level(const Lobe& lobe, const std::vector<EnvMap>& pyramid) {
   const double radius = lobe.angular_radius();
+  const double finest = lobe.exponent < 2.0 ? radius / 12.0 : radius / 6.0;
   int level = 0;
   while (level + 1 < static_cast<int>(pyramid.size())) {
     const EnvMap& next = pyramid[static_cast<std::size_t>(level + 1)];
-    if (next.height() < 32 || kPi / next.height() > radius / 6.0) break;
+    if (next.height() < 32 || kPi / next.height() > finest) break;
     ++level;
   }
   return level;
