@@ -4,6 +4,8 @@
 #include <random>
 
 #include "prefilter/exact.h"
+#include "prefilter/readback_model.h"
+#include "prefilter/spots.h"
 #include "prefilter/sh.h"
 #include "prefilter/zonal.h"
 #include "ibl/prefilter.h"
@@ -53,6 +55,18 @@ void BM_AutoChain(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ibl::prefilter(sky(), chain, s));
 }
 BENCHMARK(BM_AutoChain)->Unit(benchmark::kMillisecond);
+
+// The error model's prediction for one lobe at one width (auto tries a few widths per lobe):
+// the sky's split spots as clusters, each read back as a point on the output grid.
+void BM_ReadbackModel(benchmark::State& state) {
+  static const ibl::ReadbackModel model = ibl::make_readback_model(sky(), ibl::split_spots(sky(), ibl::default_spot_cap(sky())));
+  const ibl::Lobe lobe = state.range(0) == 1 ? ibl::Lobe::diffuse() : ibl::Lobe::phong(static_cast<double>(state.range(0)));
+  for (auto _ : state) {
+    model.cache.clear();  // the first ask of a width, as auto makes it
+    benchmark::DoNotOptimize(ibl::predicted_readback_error(model, lobe, 512, -1.0));
+  }
+}
+BENCHMARK(BM_ReadbackModel)->Arg(1)->Arg(64)->Arg(2048)->Unit(benchmark::kMicrosecond);
 
 void BM_ExactDiffuse128(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ibl::convolve_exact(sky(), ibl::Lobe::diffuse(), 128, 64));

@@ -70,11 +70,11 @@ double max_error_on_horizon(PointMap& pm, const Vec3& s, double step) {
   // linear interpolation across a kink of slope n is about n h / 4, only there.
   const Frame f = make_frame(s);
   double worst = 0;
-  constexpr int kAround = 96;
+  constexpr int kAround = 64;
   for (int a = 0; a < kAround; ++a) {
     const double phi = kTwoPi * (a + 0.5) / kAround;
     const Vec3 out = f.t * std::cos(phi) + f.b * std::sin(phi);
-    for (int i = -4; i <= 4; ++i) {
+    for (int i = -2; i <= 2; ++i) {
       const double t = i * 0.25 * step;
       const Vec3 r = (out * std::sqrt(1.0 - t * t) + s * t).normalized();
       worst = std::max(worst, pm.error(r));
@@ -133,10 +133,11 @@ double point_readback_error(const Lobe& lobe, Convention c, int width, int heigh
   double worst = 0;
   for (const Vec3& p : {s, corner}) {
     PointMap pm(lobe, c, width, height, p);
-    // Probes a quarter texel apart out to two texels, and a coarser ring out to two lobe
-    // radii (the flanks, for lobes many texels wide).
-    worst = std::max(worst, max_error_near(pm, p, 0.25 * texel, 8));
-    worst = std::max(worst, max_error_near(pm, p, std::max(0.25 * texel, radius / 4.0), 8));
+    // Probes a quarter texel apart out to one texel (a bump's curvature, and so its
+    // bilinear error, is largest at its peak), and a coarser grid out to two lobe radii
+    // (the flanks, for lobes many texels wide).
+    worst = std::max(worst, max_error_near(pm, p, 0.25 * texel, 4));
+    worst = std::max(worst, max_error_near(pm, p, std::max(0.25 * texel, radius / 2.0), 4));
     if (lobe.exponent < 4.0) worst = std::max(worst, max_error_on_horizon(pm, p, texel));
   }
   return worst;
@@ -169,19 +170,30 @@ ReadbackPrediction predict_readback(const ReadbackModel& model, const Lobe& lobe
   // coincide within the interpolation's reach).
   const double texel = kPi / height;
   const double merge = lobe.exponent < 4.0 ? 2.0 * texel : 0.5 * lobe.angular_radius();
-  const std::vector<PointSource> clusters =
-      spot_clusters(model.spots, model.source_width, model.source_height, model.convention, merge, kClusters);
+  // Each cluster's power and E: the same for every peak, so kept for the map's own peak
+  // after auto's width choice asked with an estimate.
+  const std::pair<double, int> key(lobe.exponent, width);
+  auto found = model.cache.find(key);
+  if (found == model.cache.end()) {
+    std::vector<std::pair<double, double>> terms;
+    for (const PointSource& p : spot_clusters(model.spots, model.source_width, model.source_height,
+                                              model.convention, merge, kClusters)) {
+      terms.emplace_back(p.power * k1, point_readback_error(lobe, model.convention, width, height, p.dir));
+    }
+    found = model.cache.emplace(key, std::move(terms)).first;
+  }
+  const std::vector<std::pair<double, double>>& terms = found->second;
   double brightest = 0;
-  for (const PointSource& p : clusters) brightest = std::max(brightest, p.power * k1);
+  for (const auto& t : terms) brightest = std::max(brightest, t.first);
   const double ref_peak = peak > 0 ? peak : brightest + model.residual_mean;
   if (!(ref_peak > 0)) {
     out.rest = smooth_readback_error(lobe, width);
     return out;
   }
-  for (const PointSource& p : clusters) {
-    const double c = std::min(1.0, p.power * k1 / ref_peak);
+  for (const auto& t : terms) {
+    const double c = std::min(1.0, t.first / ref_peak);
     out.concentration = std::max(out.concentration, c);
-    out.spots = std::max(out.spots, c * point_readback_error(lobe, model.convention, width, height, p.dir));
+    out.spots = std::max(out.spots, c * t.second);
   }
   // The rest: the share of the peak the brightest cluster does not make, at the smooth
   // map's error.

@@ -22,6 +22,8 @@
 #pragma once
 
 #include <cmath>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "ibl/convention.h"
@@ -74,6 +76,9 @@ struct ReadbackModel {
   int source_width = 0, source_height = 0;
   Convention convention = Convention::kBlender;
   double residual_mean = 0;       // solid-angle mean luminance of the spot-free map
+  // Per (exponent, width): each cluster's k(1) P and E(s) (predict_readback). Not
+  // thread-safe: one prefilter call asks from its own thread.
+  mutable std::map<std::pair<double, int>, std::vector<std::pair<double, double>>> cache;
 };
 
 // The model of a source and its spot split (the spots and the residual's mean).
