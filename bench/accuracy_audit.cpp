@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
   }
   PrefilterSettings settings;
   int uniform = 3000;
+  int show_worst = 0;  // --worst K: print the K worst probes and where they lie
   std::vector<std::string> maps;
   std::vector<Lobe> lobes{Lobe::diffuse()};
   for (double n : {2.0, 6.35, 20.2, 64.0, 203.0, 645.0, 2048.0}) lobes.push_back(Lobe::phong(n));
@@ -122,6 +123,10 @@ int main(int argc, char** argv) {
       settings.width = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--level") && i + 1 < argc) {
       settings.source_level = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--bands") && i + 1 < argc) {
+      settings.sh_bands = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--worst") && i + 1 < argc) {
+      show_worst = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--max-spots") && i + 1 < argc) {
       settings.max_spots = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--lobes") && i + 1 < argc) {
@@ -154,7 +159,9 @@ int main(int argc, char** argv) {
       const ReadbackModel model = make_readback_model(
           src, split_spots(src, settings.max_spots >= 0 ? settings.max_spots : default_spot_cap(src), settings.spot_ratio));
       for (const PrefilteredMap& pm : out) {
-        const std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, 7);
+        std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, 7);
+        // And the check's own worst, summed again here: the real error is at least that.
+        if (pm.report.verified) probes.push_back({pm.report.worst_direction, "check's worst"});
         std::vector<double> ref(probes.size()), err(probes.size());
         tbb::parallel_for(std::size_t(0), probes.size(), [&](std::size_t i) {
           ref[i] = convolve_exact_luminance_at(table, pm.lobe, probes[i].dir);
@@ -180,6 +187,44 @@ int main(int argc, char** argv) {
         std::printf("%-28s %-11s %-8s w=%-5d stated %.4f%% model %.4f%% real %.4f%% (%s)%s\n", name.c_str(),
                     pm.lobe.name().c_str(), method_name(r.method), r.width, 100 * r.measured_max,
                     100 * r.expected_error, 100 * real, probes[worst].where, real > settings.tolerance ? "  OVER" : "");
+        if (show_worst > 0) {
+          // Where the worst probes lie against the model's clusters: the angle to the nearest
+          // one and the smallest |cos| to any (0 on a cluster's horizon), with its share c_i.
+          const std::vector<PointSource> clusters =
+              spot_clusters(model.spots, src.width(), src.height(), src.convention(),
+                           pm.lobe.exponent < 4.0 ? 2.0 * kTwoPi / r.width : 0.5 * pm.lobe.angular_radius(), 8);
+          std::vector<std::size_t> order(err.size());
+          for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+          const std::size_t k = std::min(order.size(), static_cast<std::size_t>(show_worst));
+          std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end(),
+                            [&](std::size_t a, std::size_t b) { return err[a] > err[b]; });
+          std::vector<PointMap> points;
+          for (const PointSource& c : clusters) points.emplace_back(pm.lobe, src.convention(), r.width, r.width / 2, c.dir);
+          for (std::size_t j = 0; j < k; ++j) {
+            const Vec3& d = probes[order[j]].dir;
+            double spot_err = 0;  // the clusters' signed read-back error summed, / peak
+            for (std::size_t c = 0; c < clusters.size(); ++c) {
+              spot_err += clusters[c].power * pm.lobe.kernel(1.0) * (points[c].read(d) - points[c].exact(d));
+            }
+            double near = -2, horizon = 2;
+            int near_i = -1, hor_i = -1;
+            for (std::size_t c = 0; c < clusters.size(); ++c) {
+              const double t = d.dot(clusters[c].dir);
+              if (t > near) { near = t; near_i = static_cast<int>(c); }
+              if (std::fabs(t) < horizon) { horizon = std::fabs(t); hor_i = static_cast<int>(c); }
+            }
+            std::printf("    %-14s err %.4f%% polar %7.3f azim %8.3f  nearest cluster %d at %.2f deg, horizon of %d |cos| %.4f spots' read-back %.4f%%\n",
+                        probes[order[j]].where, 100 * err[order[j]] / peak,
+                        std::acos(std::clamp(d.z, -1.0, 1.0)) * 180.0 / kPi, std::atan2(d.y, d.x) * 180.0 / kPi,
+                        near_i, std::acos(std::clamp(near, -1.0, 1.0)) * 180.0 / kPi, hor_i, horizon, 100 * spot_err / peak);
+          }
+          for (std::size_t c = 0; c < clusters.size(); ++c) {
+            const Vec3& d = clusters[c].dir;
+            std::printf("    cluster %zu: polar %7.3f azim %8.3f power %.4g\n", c,
+                        std::acos(std::clamp(d.z, -1.0, 1.0)) * 180.0 / kPi, std::atan2(d.y, d.x) * 180.0 / kPi,
+                        clusters[c].power);
+          }
+        }
         std::fflush(stdout);
         std::fflush(csv);  // a long audit stopped early keeps its rows
       }

@@ -101,6 +101,11 @@ int sh_bands_for(const Lobe& lobe, double tolerance) {
 // lobes that would need more.
 int sh_band_cap(const EnvMap& source) { return std::min(source.height(), kShMaxBand); }
 
+// The bands after L that stand for all those the series leaves out, for the truncation's
+// own estimate (run_one): the filter factors fall at least as l^-5/2 (diffuse) and the
+// residual's bands do not grow, so the next L + 2 bands (at most 48) hold most of the tail.
+int sh_tail_band(int bands, int cap) { return std::min(cap, bands + std::min(bands + 2, 48)); }
+
 // Rough operation counts, to compare methods before running them (auto).
 double pyramid_cost(const Lobe& lobe, const EnvMap& level, double fraction, int width) {
   const double omc = lobe.support_one_minus_cos(fraction);
@@ -128,6 +133,10 @@ struct Shared {
   int chain_lobes = 1;
   double work = 0;  // the estimated multiply-adds of the sums run so far (sum_work)
   std::unique_ptr<ReadbackModel> model;      // the error model's view of the source
+  // Where the map run_one made last errs most by its method's own approximation (the sh
+  // truncation's largest values), for verify() to probe; empty for the other methods.
+  std::vector<Vec3> hints;
+  double truncation = 0;  // and the largest |luminance| of that truncation (sh)
 };
 
 void ensure_split(Shared& s) {
@@ -186,9 +195,48 @@ double sum_work(Shared& shared, const Lobe& lobe, Method method, int width) {
   return 0.0;
 }
 
+// The sh map's own error, estimated on this input: bands L+1..tail_band of the spot-free
+// map's series under the lobe's factors (and what the window took from bands <= L), the part
+// the map leaves out, rendered on a grid fine enough for its hills (four texels per
+// wavelength of the highest band). Returns its largest |luminance| and sets shared.hints to
+// the directions of its 16 largest values, a quarter wavelength apart at least.
+double sh_truncation(Shared& shared, const Lobe& lobe, const ShFilter& kept, int bands, int tail_band, int width) {
+  shared.hints.clear();
+  if (tail_band <= bands || shared.coeffs.max_band < tail_band) return 0.0;
+  const int top = shared.coeffs.max_band;
+  const std::vector<double> full = phong_factors(lobe.exponent, top);
+  const std::vector<double> held = sh_filter_factors(kept, top);
+  ShFilter tail;
+  tail.band_factors.assign(static_cast<std::size_t>(top) + 1, 0.0);
+  for (int l = 0; l <= tail_band; ++l) {
+    tail.band_factors[static_cast<std::size_t>(l)] = full[static_cast<std::size_t>(l)] - held[static_cast<std::size_t>(l)];
+  }
+  int w = 32;
+  while (w < width && w < 4 * (tail_band + 1)) w *= 2;
+  const EnvMap t = sh_render(shared.coeffs, w, w / 2, tail, shared.source.convention());
+  struct At { double value; int x, y; };
+  std::vector<At> all;
+  all.reserve(static_cast<std::size_t>(t.texel_count()));
+  for (int y = 0; y < t.height(); ++y) {
+    for (int x = 0; x < t.width(); ++x) all.push_back({std::fabs(luminance(t.at(x, y))), x, y});
+  }
+  std::sort(all.begin(), all.end(), [](const At& a, const At& b) { return a.value > b.value; });
+  const double apart = std::cos(0.25 * kTwoPi / (tail_band + 1));
+  for (const At& a : all) {
+    if (shared.hints.size() >= 16) break;
+    const Vec3 d = t.texel_direction(a.x, a.y);
+    bool far = true;
+    for (const Vec3& h : shared.hints) far = far && h.dot(d) < apart;
+    if (far) shared.hints.push_back(d);
+  }
+  return all.empty() ? 0.0 : all.front().value;
+}
+
 PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int width,
                        const ProgressFn& progress) {
   const PrefilterSettings& st = shared.settings;
+  shared.hints.clear();
+  shared.truncation = 0;
   const EnvMap& src = shared.source;
   // Bounded before it starts (issue 17): an exact sum's work grows with the output's texels
   // times the source's texels under the lobe. The limit holds for the whole call, so a chain
@@ -274,9 +322,10 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
     case Method::kSh: {
       const int needed = st.sh_bands > 0 ? st.sh_bands : sh_bands_for(lobe, st.tolerance);
       const int bands = std::min(needed, sh_band_cap(src));
+      const int tail_band = sh_tail_band(bands, sh_band_cap(src));
       // The projection is shared by the chain: charge it to the first map that needs it.
-      const bool fresh = shared.coeffs.max_band < bands;
-      ensure_projection(shared, std::max(bands, shared.chain_bands), {});
+      const bool fresh = shared.coeffs.max_band < tail_band;
+      ensure_projection(shared, std::max(tail_band, shared.chain_bands), {});
       ShFilter filter;
       filter.band_factors = phong_factors(lobe.exponent, shared.coeffs.max_band);
       for (std::size_t l = static_cast<std::size_t>(bands) + 1; l < filter.band_factors.size(); ++l) {
@@ -288,6 +337,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
       filter.window = static_cast<ShWindow>(st.sh_window);
       filter.window_width = bands + 1.0;
       result.map = sh_render(shared.coeffs, rep.width, rep.height, filter, src.convention(), progress);
+      const double truncation = sh_truncation(shared, lobe, filter, bands, tail_band, rep.width);
       add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction,
                 still);
       rep.sh_bands = bands;
@@ -297,6 +347,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
                    std::to_string(rep.spots) + " spots at full resolution" +
                    (fresh ? "" : " (projection shared with an earlier lobe)") +
                    (bands < needed ? " (capped from band " + std::to_string(needed) + " at the source's rows)" : "");
+      shared.truncation = truncation;
       break;
     }
     case Method::kAuto:
@@ -306,10 +357,69 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   rep.peak = peak_luminance(result.map);
   set_row_means(result.map, rep);
   rep.expected_error = predicted_readback_error(ensure_model(shared), lobe, rep.width, rep.peak);
+  // sh adds its truncation, estimated on this input (sh_truncation).
+  if (method == Method::kSh && rep.peak > 0) {
+    rep.expected_error += shared.truncation / rep.peak;
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "; bands %d-%d left out: up to %.3g%% of the peak", rep.sh_bands + 1,
+                  sh_tail_band(rep.sh_bands, sh_band_cap(src)), 100.0 * shared.truncation / rep.peak);
+    rep.detail += buf;
+  }
   // Monte Carlo adds its noise: the largest of thousands of texel errors reaches about three
   // to four standard errors; the percentile estimate of sampled.h already leans high.
   if (method == Method::kSampled && rep.peak > 0) rep.expected_error += 3.0 * sampled_std_error / rep.peak;
   return result;
+}
+
+// The pattern search of verify(): appends every direction it evaluates (with its start's
+// site) to dirs/sites/err/ref.
+void refine_worst(const LuminanceTable& table, const PrefilteredMap& pm, std::vector<Vec3>& dirs,
+                  std::vector<ProbeSite>& sites, std::vector<double>& err, std::vector<double>& ref,
+                  const ProgressFn& progress) {
+  constexpr int kStarts = 8, kRounds = 6;
+  const double texel = kPi / std::max(1, pm.map.height());
+  std::vector<std::size_t> order(err.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return err[a] > err[b]; });
+  struct Climber { Vec3 dir; double err; ProbeSite site; double step; };
+  std::vector<Climber> climbers;
+  for (std::size_t i : order) {
+    if (static_cast<int>(climbers.size()) >= kStarts || !(err[i] > 0)) break;
+    bool far = true;
+    for (const Climber& c : climbers) far = far && c.dir.dot(dirs[i]) < std::cos(2.0 * texel);
+    if (far) climbers.push_back({dirs[i], err[i], sites[i], 0.5 * texel});
+  }
+  for (int round = 0; round < kRounds && !climbers.empty(); ++round) {
+    std::vector<Vec3> next(4 * climbers.size());
+    for (std::size_t c = 0; c < climbers.size(); ++c) {
+      const Frame f = make_frame(climbers[c].dir);
+      const double h = climbers[c].step;
+      const Vec3 offsets[4] = {f.t * h, f.t * -h, f.b * h, f.b * -h};
+      for (int k = 0; k < 4; ++k) next[4 * c + static_cast<std::size_t>(k)] = (climbers[c].dir + offsets[k]).normalized();
+    }
+    std::vector<double> e(next.size()), r(next.size());
+    tbb::parallel_for(std::size_t(0), next.size(), [&](std::size_t i) {
+      r[i] = convolve_exact_luminance_at(table, pm.lobe, next[i]);
+      e[i] = std::fabs(luminance(pm.map.lookup(next[i])) - r[i]);
+    });
+    for (std::size_t c = 0; c < climbers.size(); ++c) {
+      std::size_t best = next.size();
+      for (std::size_t k = 4 * c; k < 4 * c + 4; ++k) {
+        dirs.push_back(next[k]);
+        sites.push_back(climbers[c].site);
+        err.push_back(e[k]);
+        ref.push_back(r[k]);
+        if (e[k] > climbers[c].err && (best == next.size() || e[k] > e[best])) best = k;
+      }
+      if (best < next.size()) {
+        climbers[c].dir = next[best];
+        climbers[c].err = e[best];
+      } else {
+        climbers[c].step *= 0.5;
+      }
+    }
+    if (progress && !progress(1.0)) throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+  }
 }
 
 // progress(f), f in [0, 1] over the probes, is called from this thread between chunks of
@@ -319,7 +429,8 @@ void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress
   AccuracyReport& rep = pm.report;
   if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
   const auto t0 = Clock::now();
-  const ProbeSet probes = accuracy_probes(shared.source, pm.map, pm.lobe, st.probes, st.seed);
+  ProbeSet probes = accuracy_probes(shared.source, pm.map, pm.lobe, st.probes, st.seed);
+  for (const Vec3& d : shared.hints) probes.add(d, ProbeSite::kTruncation);
   const std::vector<Vec3>& dirs = probes.dirs;
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
@@ -335,23 +446,35 @@ void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress
       throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
     }
   }
+  double sum = 0;
+  for (double e : err) sum += e;
+  const std::size_t placed = dirs.size();
+  // Then climb: the largest errors sit on ridges (a kink's circle) and in broad hills (a
+  // truncated SH series' ringing) that a few hundred probes cross near, not at. So the eight
+  // worst probes, two output texels apart at least, each move to the largest of their four
+  // neighbours at a step of half an output texel, halving it when none is larger, down to a
+  // sixteenth (a pattern search, at most 4 x 8 x 6 = 192 more exact sums). On forest.exr's
+  // diffuse map the placed probes found 0.042% where dense probes found 0.068%.
+  std::vector<Vec3> all = dirs;
+  std::vector<ProbeSite> sites = probes.sites;
+  refine_worst(table, pm, all, sites, err, ref_lum, progress);
   // The peak of the exact filtered map: the larger of the output's and the probes' peaks.
   double peak = rep.peak;
   for (double l : ref_lum) peak = std::max(peak, l);
-  double sum = 0, worst = 0;
+  double worst = 0;
   std::size_t worst_at = 0;
   for (std::size_t i = 0; i < err.size(); ++i) {
-    sum += err[i];
     if (err[i] > worst) {
       worst = err[i];
       worst_at = i;
     }
   }
-  rep.worst_site = dirs.empty() ? "" : probe_site_name(probes.sites[worst_at]);
-  rep.worst_direction = dirs.empty() ? Vec3(0, 0, 0) : dirs[worst_at];
+  rep.worst_site = all.empty() ? "" : std::string(probe_site_name(sites[worst_at])) + (worst_at >= placed ? ", refined" : "");
+  rep.worst_direction = all.empty() ? Vec3(0, 0, 0) : all[worst_at];
   rep.peak = peak;
-  rep.probes = static_cast<int>(dirs.size());
-  rep.measured_mean = peak > 0 ? sum / static_cast<double>(dirs.size()) / peak : 0.0;
+  rep.probes = static_cast<int>(all.size());
+  // The mean is over the placed probes only: the climbed ones are not a sample of the sphere.
+  rep.measured_mean = peak > 0 ? sum / static_cast<double>(placed) / peak : 0.0;
   rep.measured_max = peak > 0 ? worst / peak : 0.0;
   rep.verified = true;
   rep.verify_seconds = since(t0);
@@ -426,7 +549,7 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
     ++shared.chain_lobes;
     const int need = settings.sh_bands > 0 ? settings.sh_bands : sh_bands_for(l, settings.tolerance);
     if (settings.method == Method::kAuto && need > sh_band_cap(source)) continue;  // auto: pyramid
-    shared.chain_bands = std::max(shared.chain_bands, std::min(need, sh_band_cap(source)));
+    shared.chain_bands = std::max(shared.chain_bands, sh_tail_band(std::min(need, sh_band_cap(source)), sh_band_cap(source)));
   }
   shared.chain_lobes = std::max(1, shared.chain_lobes);
   // Auto's first choice is never more than twice as wide as its source (finer texels add

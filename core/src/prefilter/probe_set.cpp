@@ -19,6 +19,7 @@ const char* probe_site_name(ProbeSite site) {
     case ProbeSite::kPole: return "pole";
     case ProbeSite::kSeam: return "seam";
     case ProbeSite::kHorizon: return "horizon";
+    case ProbeSite::kTruncation: return "truncation";
   }
   return "unknown";
 }

@@ -16,7 +16,9 @@
 //   pole       between each pole and the centres of the row next to it;
 //   seam       on the meridian between the last and the first column, at every latitude;
 //   horizon    for lobes with a kink at their horizon (diffuse), on the great circles 90
-//              degrees from the brightest texels, where the kink crosses the output grid.
+//              degrees from the brightest texels, where the kink crosses the output grid;
+//   truncation (sh maps, added by the prefilter) at the largest values of the bands the
+//              series left out, where a truncated series errs most (prefilter.cpp).
 #pragma once
 
 #include <cstdint>
@@ -28,7 +30,7 @@
 
 namespace ibl {
 
-enum class ProbeSite : int { kUniform = 0, kSpot, kCurvature, kPole, kSeam, kHorizon };
+enum class ProbeSite : int { kUniform = 0, kSpot, kCurvature, kPole, kSeam, kHorizon, kTruncation };
 const char* probe_site_name(ProbeSite site);
 
 struct ProbeSet {

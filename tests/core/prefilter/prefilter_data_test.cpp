@@ -133,5 +133,35 @@ TEST(PrefilterData, MethodsWithinTheToleranceOnEveryMap) {
   }
 }
 
+// A truncated SH series errs in broad hills, away from the spots and the texel grid's
+// ridges, that a few hundred probes pass between: on forest.exr's diffuse map the check once
+// stated 0.042% where the map erred by 0.068%. The check now also probes the largest values
+// of the bands the series left out, and the expected error adds them. Both are held against
+// brute-force sums at 2,000 uniform directions: the stated error within 1.5x of the real one
+// (issue 18), and the expected error not below it.
+TEST(PrefilterData, ShCheckFindsTheTruncationError) {
+  for (const char* name : {"forest", "courtyard"}) {
+    const EnvMap m = test::load_blender_data(name);
+    const Texels t = texels_of(m);
+    PrefilterSettings s;
+    s.method = Method::kSh;
+    const PrefilteredMap pm = prefilter(m, {Lobe::diffuse()}, s).front();
+    const AccuracyReport& r = pm.report;
+    Pcg32 rng(4242);
+    double worst = 0, peak = r.peak;
+    for (int i = 0; i < 2000; ++i) {
+      const Vec3 d = sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double()));
+      const double ref = brute_force_luminance(t, 1.0, d);
+      worst = std::max(worst, std::fabs(luminance(pm.map.lookup(d)) - ref));
+      peak = std::max(peak, ref);
+    }
+    const double real = worst / peak;
+    std::printf("[ measured ] %s diffuse sh: brute force at 2000 directions %.4f%%, stated %.4f%% (%s), expected %.4f%%\n",
+                name, 100 * real, 100 * r.measured_max, r.worst_site.c_str(), 100 * r.expected_error);
+    EXPECT_LE(real, 1.5 * r.measured_max) << name << ": " << r.detail;
+    EXPECT_GE(r.expected_error, real) << name << ": " << r.detail;
+  }
+}
+
 }  // namespace
 }  // namespace ibl
