@@ -45,14 +45,14 @@ struct Probe {
 };
 
 std::vector<Probe> dense_probes(const EnvMap& src, const EnvMap& out_map, const Lobe& lobe, int uniform,
-                                std::uint32_t seed) {
+                                int copies, std::uint32_t seed) {
   std::vector<Probe> out;
   Pcg32 rng(seed, 0x9e3779b9u);
   for (int i = 0; i < uniform; ++i) {
     out.push_back({sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())), "dense uniform"});
   }
-  // The check's own kinds of probe (probe_set.h), sixteen times as many, another seed.
-  const ProbeSet check = accuracy_probes(src, out_map, lobe, 16 * 256, seed + 1000);
+  // The check's own kinds of probe (probe_set.h), `copies` times as many, another seed.
+  const ProbeSet check = accuracy_probes(src, out_map, lobe, copies * 256, seed + 1000);
   for (std::size_t i = 0; i < check.size(); ++i) out.push_back({check.dirs[i], probe_site_name(check.sites[i])});
   // Poles: rings between the pole and two source rows below it, where readers differ.
   const double cap = 2.0 * kPi / src.height();
@@ -103,12 +103,13 @@ struct Row {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s OUT.csv [--tolerance T] [--probes N] MAP...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT.csv [--tolerance T] [--probes N] [--copies K] [--lobes diffuse,N,...] [--method M] [--width W] [--bands L] [--worst K] MAP...\n", argv[0]);
     return 2;
   }
   PrefilterSettings settings;
   int uniform = 3000;
-  int show_worst = 0;  // --worst K: print the K worst probes and where they lie
+  int show_worst = 0;
+  int copies = 16;  // --copies K: the check's kinds K times over (fewer for 4096-wide maps)  // --worst K: print the K worst probes and where they lie
   std::vector<std::string> maps;
   std::vector<Lobe> lobes{Lobe::diffuse()};
   for (double n : {2.0, 6.35, 20.2, 64.0, 203.0, 645.0, 2048.0}) lobes.push_back(Lobe::phong(n));
@@ -125,6 +126,8 @@ int main(int argc, char** argv) {
       settings.source_level = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--bands") && i + 1 < argc) {
       settings.sh_bands = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--copies") && i + 1 < argc) {
+      copies = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--worst") && i + 1 < argc) {
       show_worst = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--max-spots") && i + 1 < argc) {
@@ -159,7 +162,7 @@ int main(int argc, char** argv) {
       const ReadbackModel model = make_readback_model(
           src, split_spots(src, settings.max_spots >= 0 ? settings.max_spots : default_spot_cap(src), settings.spot_ratio));
       for (const PrefilteredMap& pm : out) {
-        std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, 7);
+        std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, copies, 7);
         // And the check's own worst, summed again here: the real error is at least that.
         if (pm.report.verified) probes.push_back({pm.report.worst_direction, "check's worst"});
         std::vector<double> ref(probes.size()), err(probes.size());

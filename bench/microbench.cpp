@@ -68,6 +68,17 @@ void BM_ReadbackModel(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadbackModel)->Arg(1)->Arg(64)->Arg(2048)->Unit(benchmark::kMicrosecond);
 
+// One probe of the accuracy check: the exact luminance sum at a direction, for exponent
+// arg / 100 (100: diffuse). Whole exponents take t^n by squaring, others by pow.
+void BM_ExactLuminanceAt(benchmark::State& state) {
+  static const ibl::LuminanceTable table(sky());
+  const double n = static_cast<double>(state.range(0)) / 100.0;
+  const ibl::Lobe lobe = state.range(0) == 100 ? ibl::Lobe::diffuse() : ibl::Lobe::phong(n);
+  const ibl::Vec3 dir = ibl::Vec3(0.3, -0.5, 0.6).normalized();
+  for (auto _ : state) benchmark::DoNotOptimize(ibl::convolve_exact_luminance_at(table, lobe, dir));
+}
+BENCHMARK(BM_ExactLuminanceAt)->Arg(100)->Arg(200)->Arg(600)->Arg(635)->Arg(2000)->Arg(2020)->Arg(64000)->Arg(64500)->Unit(benchmark::kMicrosecond);
+
 void BM_ExactDiffuse128(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ibl::convolve_exact(sky(), ibl::Lobe::diffuse(), 128, 64));
 }
