@@ -51,7 +51,8 @@ struct PrefilterSettings {
   double neglect = 1e-5;     // exact-sum support truncation (exact.h)
   // The accuracy check against the exact sum at probe directions: a uniform set and sets
   // where errors concentrate (around the brightest texels, at the output's largest
-  // curvature, at the poles and on the seam). Off: no measured numbers, only the expected
+  // curvature, at the poles and on the seam, at an sh map's largest truncated bands), then
+  // a pattern search from the eight worst. Off: no measured numbers, only the expected
   // error.
   bool verify = true;
   int probes = 256;
@@ -74,11 +75,12 @@ struct AccuracyReport {
   // finer map no better), this is false and `reason` says why.
   bool tolerance_met = true;
   bool verified = false;
-  int probes = 0;
-  double measured_mean = 0;     // mean |luminance error| / peak at the probes
+  int probes = 0;               // every direction summed: placed, truncation and climbed
+  double measured_mean = 0;     // mean |luminance error| / peak at the placed probes
   double measured_max = 0;      // max |luminance error| / peak at the probes
   // Where the largest error was found: the probe's part of the set ("uniform", "spot",
-  // "curvature", "pole", "seam"; see the check in prefilter.cpp) and its direction.
+  // "curvature", "pole", "seam", "horizon", "truncation"; probe_set.h), with ", refined"
+  // when the climb from it found the worst, and its direction.
   std::string worst_site;
   Vec3 worst_direction{0, 0, 0};
   double seconds = 0;           // time to make the map (without the check)
