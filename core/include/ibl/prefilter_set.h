@@ -21,8 +21,14 @@
 //   height, method, detail, reason?, source_width, spots?, samples?, sh_bands?,
 //   peak_luminance, expected_max_error, measured? {probes, mean_error, max_error, seconds,
 //   worst_at?, worst_direction?}, first_row_mean? [r,g,b], last_row_mean? [r,g,b] (the
-//   values EnvMap::lookup() blends toward at the poles),
-//   seconds}]; seconds (the sum over the maps, without the accuracy check).
+//   values EnvMap::lookup() blends toward at the poles), file_bytes?, file_hash_fnv1a64?,
+//   stored? {pixel_type, mantissa_bits, max_rounding (a fraction of each value, so of the
+//   peak: what reading the file may add to the errors above)}, seconds}]; seconds (the sum
+//   over the maps, without the accuracy check).
+//
+// The maps are EXR with PIZ compression; their values are rounded to stored_mantissa_bits()
+// before they are written (map_storage.h), which makes them 2-3x smaller and 5x faster to
+// write than every float bit under zip.
 #pragma once
 
 #include <cstdint>
@@ -72,11 +78,22 @@ std::vector<std::string> write_prefilter_set(const std::string& dir,
                                              Convention convention,
                                              const PrefilterSetOptions& options = {});
 
-// A map file as written: its size and file_content_hash(), recorded in the manifest.
+// A map file as written: its size and file_content_hash(), and how its values were stored,
+// recorded in the manifest.
 struct MapFileRecord {
   std::int64_t bytes = -1;  // -1: not known (not written)
   std::string hash;
+  // "float" or "half" (empty: not known). The values are rounded to `mantissa_bits` (23: all
+  // of float's, 10: half's; map_storage.h): the file reads back within storage_rounding() of
+  // the peak of what the check measured.
+  std::string pixel_type;
+  int mantissa_bits = 23;
 };
+
+// How the map of `lobe` is stored in a set: half has 10 mantissa bits; the mirror (the source
+// itself) keeps all of float's; the other maps as many as the tolerance needs
+// (storage_mantissa_bits(): 13 at 0.5%).
+int stored_mantissa_bits(const Lobe& lobe, const PrefilterSetOptions& options);
 
 // The manifest's text (what write_prefilter_set() writes), for callers that show it.
 // `records`, if given, has one entry per map.
@@ -120,6 +137,10 @@ struct ManifestMap {
   // sets written before they were recorded (then only the file's presence is checked).
   std::int64_t file_bytes = -1;
   std::string file_hash;
+  // stored.pixel_type and stored.mantissa_bits (MapFileRecord); "" and 23 in sets written
+  // before they were recorded (those stored every bit).
+  std::string stored_pixel_type;
+  int stored_mantissa_bits = 23;
 
   // The AccuracyReport the entry was written from.
   AccuracyReport report() const;
@@ -170,7 +191,9 @@ struct PrefilterFolderOptions {
 
 struct PrefilterFolderResult {
   std::vector<PrefilteredMap> maps;  // one per lobe, in the order asked; a reused map's report
-                                     // is the manifest's, its pixels empty unless read_reused
+                                     // is the manifest's, its pixels empty unless read_reused;
+                                     // a made float map holds the values its file holds
+                                     // (rounded to stored_mantissa_bits())
   std::vector<std::string> paths;    // the map files, in the same order
   std::vector<bool> reused;          // per lobe
   std::size_t made_count() const;

@@ -465,7 +465,11 @@ void write_envmap(AtomicFile& file, const EnvMap& map, const SaveOptions& option
   OIIO::ImageSpec spec(map.width(), map.height(), 3,
                        half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B"};
-  if (ext == ".exr") spec.attribute("compression", "zip");
+  // PIZ (lossless wavelet + Huffman): on the prefiltered maps, rounded to fewer mantissa bits
+  // (map_storage.h), 5x faster than zip at the same size (a 2048x1024 map: 84 ms and 9.6 MB
+  // against 431 ms and 22.4 MB for zip of every bit, two threads); on every float bit within
+  // 30% of zip's time either way and smaller. Measured in docs/storage.md.
+  if (ext == ".exr") spec.attribute("compression", "piz");
   spec.attribute("oiio:ColorSpace", "Linear");
   spec.attribute("ibl:convention", convention_name(map.convention()));
 

@@ -10,6 +10,7 @@
 #include "ibl/atomic_file.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
+#include "ibl/map_storage.h"
 #include "ibl/input_file.h"
 
 namespace fs = std::filesystem;
@@ -65,6 +66,11 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file, const
   if (record.bytes >= 0) {
     j["file_bytes"] = record.bytes;
     j["file_hash_fnv1a64"] = record.hash;
+  }
+  if (!record.pixel_type.empty()) {
+    j["stored"] = {{"pixel_type", record.pixel_type},
+                   {"mantissa_bits", record.mantissa_bits},
+                   {"max_rounding", storage_rounding(record.mantissa_bits)}};
   }
   j["lobe"] = pm.lobe.name();
   j["kind"] = kind_name(pm.lobe.kind);
@@ -219,6 +225,11 @@ std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
 
 namespace {
 
+// Rounds a float map to what its file will hold (half is rounded by the writer itself).
+void round_stored(PrefilteredMap& m, const PrefilterSetOptions& options) {
+  if (options.pixel_type == PixelType::kFloat) round_mantissa(m.map, stored_mantissa_bits(m.lobe, options));
+}
+
 // Writes the maps with write[i] set (the others are already in place) and then the manifest
 // listing all of them (rules 2 and 3 of the header). `replace_manifest`: an old manifest may be
 // replaced even without options.overwrite (it describes this same input).
@@ -238,7 +249,11 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
   for (std::size_t i = 0; i < maps.size(); ++i) {
     if (!write[i]) continue;
     AtomicFile& file = set.add(files[i]);
+    // The callers have rounded the maps to stored_mantissa_bits() (write_prefilter_set,
+    // prefilter_into_folder), so what is recorded here is what the file holds.
     write_envmap(file, maps[i].map, save);
+    records[i].pixel_type = options.pixel_type == PixelType::kHalf ? "half" : "float";
+    records[i].mantissa_bits = stored_mantissa_bits(maps[i].lobe, options);
     std::error_code ec;
     records[i].bytes = static_cast<std::int64_t>(fs::file_size(file.temporary_path(), ec));
     if (ec) file.fail("cannot read back the written size (" + ec.message() + ")");
@@ -287,8 +302,16 @@ std::vector<std::string> write_prefilter_set(const std::string& dir,
     lobes.push_back(m.lobe);
   }
   check_prefilter_outputs(dir, lobes, options.overwrite);
-  return write_set(dir, maps, std::vector<bool>(maps.size(), true), {}, source, convention,
+  std::vector<PrefilteredMap> stored = maps;
+  for (PrefilteredMap& m : stored) round_stored(m, options);
+  return write_set(dir, stored, std::vector<bool>(stored.size(), true), {}, source, convention,
                    options, false);
+}
+
+int stored_mantissa_bits(const Lobe& lobe, const PrefilterSetOptions& options) {
+  if (options.pixel_type == PixelType::kHalf) return 10;
+  if (lobe.kind == Lobe::Kind::kMirror) return 23;
+  return storage_mantissa_bits(options.tolerance);
 }
 
 std::size_t PrefilterFolderResult::made_count() const {
@@ -317,7 +340,7 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
       if (matched && entry_usable(mm, dir, lobes[i])) {
         out.reused[i] = true;
         out.maps[i].report = mm.report();
-        reused_record[i] = {mm.file_bytes, mm.file_hash};
+        reused_record[i] = {mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits};
         break;
       }
     }
@@ -354,6 +377,9 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
     set.pixel_type = options.pixel_type;
     set.tolerance = settings.tolerance;
     set.method_requested = method_name(settings.method);
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      if (!out.reused[i]) round_stored(out.maps[i], set);
+    }
     // The manifest lists the new maps, the reused ones and, from a manifest of this same
     // input, the maps of other lobes that are still there (a later call may want them).
     std::vector<PrefilteredMap> listed = out.maps;
@@ -368,7 +394,7 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
       if (!matched || asked || !entry_usable(mm, dir, mm.lobe)) continue;
       listed.push_back({mm.lobe, EnvMap(), mm.report()});
       write.push_back(false);
-      records.push_back({mm.file_bytes, mm.file_hash});
+      records.push_back({mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits});
     }
     write_set(dir, listed, write, records, source, map.convention(), set, matched);
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
@@ -495,6 +521,17 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
       if (!b.is_number_integer() || b.get<std::int64_t>() < 0) corrupt(path, "'file_bytes' is not a size");
       mm.file_bytes = b.get<std::int64_t>();
       mm.file_hash = string_field(e, "file_hash_fnv1a64", path);
+    }
+    if (e.contains("stored")) {
+      const nlohmann::json& st = e["stored"];
+      mm.stored_pixel_type = string_field(st, "pixel_type", path);
+      if (mm.stored_pixel_type != "float" && mm.stored_pixel_type != "half") {
+        corrupt(path, "'stored.pixel_type' is neither float nor half");
+      }
+      mm.stored_mantissa_bits = int_field(st, "mantissa_bits", path);
+      if (mm.stored_mantissa_bits < 0 || mm.stored_mantissa_bits > 23) {
+        corrupt(path, "'stored.mantissa_bits' is not 0 to 23");
+      }
     }
     if (e.contains("first_row_mean") && e.contains("last_row_mean")) {
       mm.has_row_means = true;

@@ -2,6 +2,8 @@
 // what is made, what is refused, and that reused maps are the very pixels written before.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -77,6 +79,40 @@ TEST(PrefilterFolder, ReusesWhatIsValidAndMakesTheRest) {
   EXPECT_EQ(third.reused, std::vector<bool>{true});
   EXPECT_EQ(fx.calls, 0);
   EXPECT_EQ(read_prefilter_manifest(dir).maps.size(), 3u);
+}
+
+// The files hold the maps rounded to the bits the tolerance needs (13 at 0.5%), the returned
+// maps are those very values, the mirror keeps every bit, and the manifest says so.
+TEST(PrefilterFolder, FilesHoldTheRoundedMapsAndSaySo) {
+  Fixture fx;
+  fx.settings.tolerance = 0.005;
+  const std::string dir = fresh_dir("stored");
+  const std::vector<Lobe> lobes = {Lobe::diffuse(), Lobe::phong(16), Lobe::mirror()};
+  const PrefilterFolderResult made = fx.run(dir, lobes);
+  const std::vector<PrefilteredMap> exact = prefilter(fx.sky, lobes, fx.settings);
+  const PrefilterManifest m = read_prefilter_manifest(dir);
+  ASSERT_EQ(m.maps.size(), 3u);
+  for (std::size_t i = 0; i < lobes.size(); ++i) {
+    const bool mirror = lobes[i].kind == Lobe::Kind::kMirror;
+    const EnvMap file = load_envmap(made.paths[i]).map;
+    const EnvMap& ret = made.maps[i].map;
+    const EnvMap& full = mirror ? fx.sky : exact[i].map;
+    ASSERT_EQ(file.width(), ret.width());
+    ASSERT_EQ(file.width(), full.width());
+    double worst = 0;
+    for (std::size_t k = 0; k < 3 * file.texel_count(); ++k) {
+      ASSERT_EQ(file.data()[k], ret.data()[k]) << lobes[i].name();
+      if (full.data()[k] != 0) worst = std::max(worst, std::fabs(double(file.data()[k]) / full.data()[k] - 1));
+    }
+    EXPECT_EQ(m.maps[i].stored_pixel_type, "float");
+    EXPECT_EQ(m.maps[i].stored_mantissa_bits, mirror ? 23 : 13) << lobes[i].name();
+    if (mirror) {
+      EXPECT_EQ(worst, 0.0);
+    } else {
+      EXPECT_LE(worst, std::ldexp(1.0, -14)) << lobes[i].name();
+      EXPECT_GT(worst, std::ldexp(1.0, -16)) << lobes[i].name();  // bits were dropped
+    }
+  }
 }
 
 TEST(PrefilterFolder, ATighterToleranceOrAnotherInputIsNotReused) {

@@ -13,6 +13,7 @@
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
+#include "ibl/map_storage.h"
 #include "ibl/sky.h"
 #include "test_helpers.h"
 
@@ -98,10 +99,17 @@ TEST(PrefilterSet, WriteThenReadBack) {
     EXPECT_EQ(mm.measured_max, pm.report.measured_max);
     EXPECT_EQ(mm.expected_max_error, pm.report.expected_error);
     total += pm.report.seconds;
+    // Stored as float rounded to the bits the tolerance 0.02 needs (2^-12 <= 0.02/64), the
+    // mirror with every bit.
+    const bool mirror = pm.lobe.kind == Lobe::Kind::kMirror;
+    EXPECT_EQ(mm.stored_pixel_type, "float");
+    EXPECT_EQ(mm.stored_mantissa_bits, mirror ? 23 : 11) << mm.file;
+    EnvMap stored = pm.map;
+    round_mantissa(stored, mm.stored_mantissa_bits);
     const LoadedMap back = load_envmap(mm.path);
     ASSERT_EQ(back.map.width(), pm.map.width());
     for (std::size_t k = 0; k < 3 * back.map.texel_count(); ++k) {
-      ASSERT_EQ(back.map.data()[k], pm.map.data()[k]) << mm.file << " " << k;
+      ASSERT_EQ(back.map.data()[k], stored.data()[k]) << mm.file << " " << k;
     }
   }
   EXPECT_DOUBLE_EQ(m.seconds, total);
