@@ -69,7 +69,9 @@ void BM_ReadbackModel(benchmark::State& state) {
 BENCHMARK(BM_ReadbackModel)->Arg(1)->Arg(64)->Arg(2048)->Unit(benchmark::kMicrosecond);
 
 // One probe of the accuracy check: the exact luminance sum at a direction, for exponent
-// arg / 100 (100: diffuse). Whole exponents take t^n by squaring, others by pow.
+// arg / 100 (100: diffuse). kernel_power.h: the whole part of n by squaring, a fraction by
+// the vectorised float power (with std::pow, n = 6.35 took 3.95 ms here against 0.56 ms for
+// n = 6; now 1.28 ms).
 void BM_ExactLuminanceAt(benchmark::State& state) {
   static const ibl::LuminanceTable table(sky());
   const double n = static_cast<double>(state.range(0)) / 100.0;

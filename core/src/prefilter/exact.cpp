@@ -10,6 +10,7 @@
 
 #include "ibl/equirect.h"
 #include "ibl/error.h"
+#include "prefilter/kernel_power.h"
 #include "prefilter/texel_kernel.h"
 
 namespace ibl {
@@ -136,33 +137,6 @@ LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
   }
 }
 
-namespace {
-
-// k(t) ~ t^n (t > 0, else 0) over a buffer, in place: repeated squaring, one pass a bit, when
-// n is a whole number up to 2^20 (every pass a plain loop the compiler vectorises), else pow.
-void power_in_place(double* t, int count, double n) {
-  const bool whole = n == std::floor(n) && n >= 0 && n <= 1048576.0;
-  if (!whole) {
-    for (int i = 0; i < count; ++i) t[i] = t[i] > 0.0 ? std::pow(t[i], n) : 0.0;
-    return;
-  }
-  unsigned bits = static_cast<unsigned>(n);
-  if (bits == 1) return;
-  thread_local std::vector<double> base_buf;
-  base_buf.assign(t, t + count);
-  double* base = base_buf.data();
-  // t^0 is 1 in front and 0 behind (Lobe::kernel), as every other power of the clamped t
-  for (int i = 0; i < count; ++i) t[i] = t[i] > 0.0 ? 1.0 : 0.0;
-  for (; bits != 0; bits >>= 1) {
-    if (bits & 1u)
-      for (int i = 0; i < count; ++i) t[i] *= base[i];
-    if (bits > 1)
-      for (int i = 0; i < count; ++i) base[i] *= base[i];
-  }
-}
-
-}  // namespace
-
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir) {
   const EnvMap& src = table.src_;
   check_lobe_and_map(src, lobe);
@@ -211,7 +185,7 @@ double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe
       n += len;
       left -= len;
     }
-    if (!diffuse) power_in_place(tk.data(), n, lobe.exponent);
+    if (!diffuse) kernel_power_in_place(tk.data(), n, lobe.exponent);
     // four partial sums, so the additions need not wait on each other (and may be vectorised
     // without reassociating one sum)
     double pa[4] = {0, 0, 0, 0}, pw[4] = {0, 0, 0, 0};

@@ -60,7 +60,8 @@ class LuminanceTable {
 // luminance(convolve_exact_at(src, lobe, dir, neglect)), the same sum over the same support
 // with the same normalisation, read from the table: texel centres as the m = 1 case of
 // texel_kernel.h, t = cos θ_s cos θ_r + sin θ_s sin θ_r (cos φ cos φ_r + sin φ sin φ_r), and
-// an integer exponent by repeated squaring instead of pow. Lobes narrow enough to need
+// the power t^n by kernel_power_in_place (kernel_power.h: whole part by repeated squaring,
+// a fraction in vectorised float, within 1e-6 of std::pow). Lobes narrow enough to need
 // sub-samples (subsamples_for > 1) or a delta fall back to convolve_exact_at.
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir);
 
