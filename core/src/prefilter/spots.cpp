@@ -10,6 +10,7 @@
 #include "ibl/equirect.h"
 #include "ibl/error.h"
 #include "prefilter/exact.h"
+#include "prefilter/kernel_power.h"
 #include "prefilter/texel_kernel.h"
 
 namespace ibl {
@@ -208,22 +209,56 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
     const bool normalise = lobe.angular_radius() < 8.0 * kPi / sh;
     const double t_c = std::cos(std::min(kPi, support + std::hypot(kPi / ho, kTwoPi / wo)));
     const int phases = wo / std::gcd(wo, sw);
+    // The kernel's argument a + b cos(phi_s - phi_o) as a + b (cos phi_s cos phi_o +
+    // sin phi_s sin phi_o), from a table per output column and per point, and the kernel over
+    // each point's run of columns in a row at once (kernel_power.h vectorises t^n): std::pow
+    // and std::cos per (spot, texel) pair took half of a seven-lobe chain on forest.exr.
+    std::vector<double> col_cos(static_cast<std::size_t>(wo)), col_sin(static_cast<std::size_t>(wo));
+    for (int x = 0; x < wo; ++x) {
+      const double phi = detail::column_azimuth(blender, (x + 0.5) / wo);
+      col_cos[static_cast<std::size_t>(x)] = std::cos(phi);
+      col_sin[static_cast<std::size_t>(x)] = std::sin(phi);
+    }
+    std::vector<double> point_cos, point_sin;
+    for (const PointSpot& p : points) {
+      point_cos.push_back(std::cos(p.phi));
+      point_sin.push_back(std::sin(p.phi));
+    }
+    const bool diffuse = lobe.kind == Lobe::Kind::kDiffuse;
+    const double scale = diffuse ? 1.0 / kPi : (lobe.exponent + 1.0) / kTwoPi;  // Lobe::kernel
     for_rows([&](int yo) {
       const double theta_o = kPi * (yo + 0.5) / ho;
       const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
       std::vector<double> weight(static_cast<std::size_t>(phases), 0.0);
-      for (const PointSpot& p : points) {
+      std::vector<int> xs;
+      std::vector<double> ks;
+      for (std::size_t j = 0; j < points.size(); ++j) {
+        const PointSpot& p = points[j];
         const double a = cos_o * p.cos_t, b = sin_o * p.sin_t;
-        for_columns(cos_o, sin_o, p.cos_t, p.sin_t, p.phi, t_c, [&](int x, double phi_o) {
-          const double k = lobe.kernel(a + b * std::cos(p.phi - phi_o));
-          if (k <= 0.0) return;
+        const double bc = b * point_cos[j], bs = b * point_sin[j];
+        xs.clear();
+        ks.clear();
+        for_columns(cos_o, sin_o, p.cos_t, p.sin_t, p.phi, t_c, [&](int x, double) {
+          xs.push_back(x);
+          ks.push_back(a + bc * col_cos[static_cast<std::size_t>(x)] + bs * col_sin[static_cast<std::size_t>(x)]);
+        });
+        const int count = static_cast<int>(ks.size());
+        if (diffuse) {
+          for (double& t : ks) t = t > 0.0 ? t : 0.0;
+        } else {
+          kernel_power_in_place(ks.data(), count, lobe.exponent);
+        }
+        for (int i = 0; i < count; ++i) {
+          const double k = scale * ks[static_cast<std::size_t>(i)];
+          if (k <= 0.0) continue;
+          const int x = xs[static_cast<std::size_t>(i)];
           double& wsum = weight[static_cast<std::size_t>(x % phases)];
           if (wsum == 0.0) {
             wsum = normalise ? kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo))
                              : 1.0;
           }
           if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k / wsum));
-        });
+        }
       }
     });
     return;
