@@ -224,8 +224,8 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       point_cos.push_back(std::cos(p.phi));
       point_sin.push_back(std::sin(p.phi));
     }
-    const bool diffuse = lobe.kind == Lobe::Kind::kDiffuse;
-    const double scale = diffuse ? 1.0 / kPi : (lobe.exponent + 1.0) / kTwoPi;  // Lobe::kernel
+    // k(t) = k(1) max(0, t)^n for every lobe with spread (diffuse: n = 1).
+    const double scale = lobe.kernel(1.0);
     for_rows([&](int yo) {
       const double theta_o = kPi * (yo + 0.5) / ho;
       const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
@@ -243,11 +243,7 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
           ks.push_back(a + bc * col_cos[static_cast<std::size_t>(x)] + bs * col_sin[static_cast<std::size_t>(x)]);
         });
         const int count = static_cast<int>(ks.size());
-        if (diffuse) {
-          for (double& t : ks) t = t > 0.0 ? t : 0.0;
-        } else {
-          kernel_power_in_place(ks.data(), count, lobe.exponent);
-        }
+        kernel_power_in_place(ks.data(), count, lobe.exponent);
         for (int i = 0; i < count; ++i) {
           const double k = scale * ks[static_cast<std::size_t>(i)];
           if (k <= 0.0) continue;
