@@ -159,8 +159,9 @@ int main(int argc, char** argv) {
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const LuminanceTable table(src, settings.neglect);
       // The error model's parts (readback_model.h), from the same split the prefilter makes.
-      const ReadbackModel model = make_readback_model(
-          src, split_spots(src, settings.max_spots >= 0 ? settings.max_spots : default_spot_cap(src), settings.spot_ratio));
+      const SpotSplit split =
+          split_spots(src, settings.max_spots >= 0 ? settings.max_spots : default_spot_cap(src), settings.spot_ratio);
+      const ReadbackModel model = make_readback_model(split.residual, split);
       for (const PrefilteredMap& pm : out) {
         std::vector<Probe> probes = dense_probes(src, pm.map, pm.lobe, uniform, copies, 7);
         // And the check's own worst, summed again here: the real error is at least that.

@@ -59,7 +59,8 @@ BENCHMARK(BM_AutoChain)->Unit(benchmark::kMillisecond);
 // The error model's prediction for one lobe at one width (auto tries a few widths per lobe):
 // the sky's split spots as clusters, each read back as a point on the output grid.
 void BM_ReadbackModel(benchmark::State& state) {
-  static const ibl::ReadbackModel model = ibl::make_readback_model(sky(), ibl::split_spots(sky(), ibl::default_spot_cap(sky())));
+  static const ibl::SpotSplit split = ibl::split_spots(sky(), ibl::default_spot_cap(sky()));
+  static const ibl::ReadbackModel model = ibl::make_readback_model(split.residual, split);
   const ibl::Lobe lobe = state.range(0) == 1 ? ibl::Lobe::diffuse() : ibl::Lobe::phong(static_cast<double>(state.range(0)));
   for (auto _ : state) {
     model.cache.clear();  // the first ask of a width, as auto makes it

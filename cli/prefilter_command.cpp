@@ -76,7 +76,7 @@ void run_prefilter(PrefilterArgs& a) {
   a.settings.max_pixels = opt.load.max_pixels;  // the same budget for the maps it writes
   const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
 
-  const ibl::LoadedMap loaded = load_map_source(a.source, opt);
+  ibl::LoadedMap loaded = load_map_source(a.source, opt);
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   ibl::PrefilterSource source;
   source.path = a.source;
@@ -92,7 +92,7 @@ void run_prefilter(PrefilterArgs& a) {
   ibl::PrefilterFolderResult result;
   with_force_hint([&] {
     ProgressBar bar("prefilter");
-    result = ibl::prefilter_into_folder(loaded.map, lobes, a.settings, a.output, source, fo, bar.callback());
+    result = ibl::prefilter_into_folder(std::move(loaded.map), lobes, a.settings, a.output, source, fo, bar.callback());
   });
   const std::vector<ibl::PrefilteredMap>& maps = result.maps;
 

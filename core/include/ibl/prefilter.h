@@ -106,8 +106,10 @@ std::vector<Lobe> default_chain();
 
 // Prefilters `source` for every lobe, sharing the work between them (the spot split, the
 // pyramid, the SH projection, the probe references). The maps are in the source's
-// convention. Cancellable; throws Error.
-std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lobe>& lobes,
+// convention. Cancellable; throws Error. The map is taken by value and used as the call's
+// working copy: a caller done with its map moves it in (std::move), and the call then holds
+// one full-resolution map in all (issue 16: at 16384 x 8192 that is 1.5 GiB).
+std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lobes,
                                       const PrefilterSettings& settings = {},
                                       const ProgressFn& progress = {});
 

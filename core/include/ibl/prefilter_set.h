@@ -201,8 +201,9 @@ struct PrefilterFolderResult {
 
 // Throws Error: kInvalidArgument (no lobes, a lobe twice), kFileExists (a map to be made is
 // there and not `overwrite`; nothing is written then), kWriteFailed, kCancelled, and the
-// errors of prefilter().
-PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector<Lobe>& lobes,
+// errors of prefilter(). `map` is taken by value as prefilter() takes it (move it in when done
+// with it).
+PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>& lobes,
                                             const PrefilterSettings& settings,
                                             const std::string& dir, const PrefilterSource& source,
                                             const PrefilterFolderOptions& options = {},

@@ -63,12 +63,13 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // synthetic sky's horizon line) summed from 5.6-degree texels made the diffuse map err by
 // 0.21% of the peak where a 2.8-degree level erred by 0.17% and the exact sum by 0.16%, and
 // the check stated 0.14% (issue 18).
-int choose_level(const Lobe& lobe, const std::vector<EnvMap>& pyramid) {
+// `coarser` holds levels 1, 2, ... (coarser_levels); level 0 is the map itself.
+int choose_level(const Lobe& lobe, const std::vector<EnvMap>& coarser) {
   const double radius = lobe.angular_radius();
   const double finest = lobe.exponent < 2.0 ? radius / 12.0 : radius / 6.0;
   int level = 0;
-  while (level + 1 < static_cast<int>(pyramid.size())) {
-    const EnvMap& next = pyramid[static_cast<std::size_t>(level + 1)];
+  while (level < static_cast<int>(coarser.size())) {
+    const EnvMap& next = coarser[static_cast<std::size_t>(level)];
     if (next.height() < 32 || kPi / next.height() > finest) break;
     ++level;
   }
@@ -118,14 +119,21 @@ double sh_cost(int bands, int width) {
   return h * (static_cast<double>(bands) * bands + static_cast<double>(width) * bands) * 3.0;
 }
 
+// One full-resolution map serves as the source and as its spot-free residual: the two differ
+// only at the spot texels (at most one in 256), which as_source() and as_residual() rewrite
+// when the state changes. At 16384 x 8192 each copy of the map is 1.5 GiB; the copies this
+// replaces (the residual, and the pyramid's level 0) took the peak from 1.5 to 5.8 GB
+// (issue 16).
 struct Shared {
-  Shared(const EnvMap& src, const PrefilterSettings& st) : source(src), settings(st) {}
-  const EnvMap& source;
+  Shared(EnvMap&& src, const PrefilterSettings& st) : map(std::move(src)), settings(st) {}
+  EnvMap map;                                // read it through as_source / as_residual
+  bool spot_free = false;                    // map holds the residual (split's kept values)
   const PrefilterSettings& settings;
   double fraction = 0;                       // support fraction of the source
-  std::unique_ptr<SpotSplit> split;          // for pyramid and sh
-  std::vector<EnvMap> residual_pyramid;
+  std::unique_ptr<SpotSplit> split;          // for pyramid and sh (its residual stays empty)
+  std::vector<EnvMap> residual_coarser;      // levels 1, 2, ... of the spot-free pyramid
   std::vector<EnvMap> source_pyramid;        // for sampled
+  std::unique_ptr<LuminanceTable> table;     // the check's, of the source
   std::unique_ptr<EnvSampler> sampler;
   ShCoeffs coeffs;                           // of the spot-free map, for sh
   double projection_seconds = 0;
@@ -139,25 +147,50 @@ struct Shared {
   double truncation = 0;  // and the largest |luminance| of that truncation (sh)
 };
 
+const EnvMap& as_source(Shared& s) {
+  if (s.spot_free) {
+    to_source(s.map, s.split->spots);
+    s.spot_free = false;
+  }
+  return s.map;
+}
+
 void ensure_split(Shared& s) {
   if (s.split) return;
+  const EnvMap& src = as_source(s);
   s.split = std::make_unique<SpotSplit>(
-      split_spots(s.source, s.settings.max_spots >= 0 ? s.settings.max_spots : default_spot_cap(s.source), s.settings.spot_ratio));
-  s.residual_pyramid = build_pyramid(s.split->residual, 4);
+      find_spots(src, s.settings.max_spots >= 0 ? s.settings.max_spots : default_spot_cap(src), s.settings.spot_ratio));
+  to_spot_free(s.map, s.split->spots);
+  s.spot_free = true;
+  s.residual_coarser = coarser_levels(s.map, 4);
+}
+
+const EnvMap& as_residual(Shared& s) {
+  ensure_split(s);
+  if (!s.spot_free) {
+    to_spot_free(s.map, s.split->spots);
+    s.spot_free = true;
+  }
+  return s.map;
+}
+
+// Level `level` of the spot-free pyramid (0: the map itself).
+const EnvMap& residual_level(Shared& s, int level) {
+  return level == 0 ? as_residual(s) : s.residual_coarser[static_cast<std::size_t>(level - 1)];
 }
 
 void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
   ensure_split(s);
   if (s.coeffs.max_band >= bands) return;
   const auto t0 = Clock::now();
-  s.coeffs = sh_project(s.split->residual, bands, progress);
+  s.coeffs = sh_project(as_residual(s), bands, progress);
   s.projection_seconds = since(t0);
 }
 
 const ReadbackModel& ensure_model(Shared& s) {
   if (s.model) return *s.model;
-  ensure_split(s);
-  s.model = std::make_unique<ReadbackModel>(make_readback_model(s.source, *s.split));
+  const EnvMap& residual = as_residual(s);  // makes s.split: before *s.split is read
+  s.model = std::make_unique<ReadbackModel>(make_readback_model(residual, *s.split));
   return *s.model;
 }
 
@@ -173,9 +206,9 @@ int choose_width(Shared& shared, const Lobe& lobe, double tolerance, int max_wid
 // The level of the spot-free pyramid the pyramid method sums for `lobe`.
 int pyramid_level(Shared& shared, const Lobe& lobe) {
   ensure_split(shared);
-  const int levels = static_cast<int>(shared.residual_pyramid.size());
+  const int levels = 1 + static_cast<int>(shared.residual_coarser.size());
   return shared.settings.source_level >= 0 ? std::min(shared.settings.source_level, levels - 1)
-                                           : choose_level(lobe, shared.residual_pyramid);
+                                           : choose_level(lobe, shared.residual_coarser);
 }
 
 // The estimated multiply-adds of the texel sum `method` makes for `lobe` at `width`
@@ -184,9 +217,9 @@ int pyramid_level(Shared& shared, const Lobe& lobe) {
 double sum_work(Shared& shared, const Lobe& lobe, Method method, int width) {
   if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
   const int height = std::max(1, width / 2);
-  if (method == Method::kExact) return exact_work_estimate(shared.source, lobe, width, height, shared.settings.neglect);
+  if (method == Method::kExact) return exact_work_estimate(shared.map, lobe, width, height, shared.settings.neglect);
   if (method == Method::kPyramid) {
-    const EnvMap& level = shared.residual_pyramid[static_cast<std::size_t>(pyramid_level(shared, lobe))];
+    const EnvMap& level = residual_level(shared, pyramid_level(shared, lobe));
     return exact_work_estimate(level, lobe, width, height, shared.settings.neglect);
   }
   if (method == Method::kSampled) {
@@ -213,7 +246,7 @@ double sh_truncation(Shared& shared, const Lobe& lobe, const ShFilter& kept, int
   }
   int w = 32;
   while (w < width && w < 4 * (tail_band + 1)) w *= 2;
-  const EnvMap t = sh_render(shared.coeffs, w, w / 2, tail, shared.source.convention());
+  const EnvMap t = sh_render(shared.coeffs, w, w / 2, tail, shared.map.convention());
   struct At { double value; int x, y; };
   std::vector<At> all;
   all.reserve(static_cast<std::size_t>(t.texel_count()));
@@ -237,7 +270,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   const PrefilterSettings& st = shared.settings;
   shared.hints.clear();
   shared.truncation = 0;
-  const EnvMap& src = shared.source;
+  // Its size and convention; the texels are read through as_source / as_residual.
+  const EnvMap& src = shared.map;
   // Bounded before it starts (issue 17): an exact sum's work grows with the output's texels
   // times the source's texels under the lobe. The limit holds for the whole call, so a chain
   // of lobes (and auto's refinements) cannot add up to more either.
@@ -267,7 +301,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
 
   if (lobe.kind == Lobe::Kind::kMirror) {
     // The mirror is the map itself: no convolution, no error of its own.
-    result.map = src;
+    result.map = as_source(shared);
     rep.method = Method::kExact;
     rep.width = src.width();
     rep.height = src.height();
@@ -282,13 +316,13 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
 
   switch (method) {
     case Method::kExact:
-      result.map = convolve_exact(src, lobe, rep.width, rep.height, progress, st.neglect);
+      result.map = convolve_exact(as_source(shared), lobe, rep.width, rep.height, progress, st.neglect);
       rep.source_width = src.width();
       rep.detail = "texel sum over the full-resolution map";
       break;
     case Method::kPyramid: {
       const int level = pyramid_level(shared, lobe);
-      const EnvMap& level_map = shared.residual_pyramid[static_cast<std::size_t>(level)];
+      const EnvMap& level_map = residual_level(shared, level);
       result.map = convolve_exact(level_map, lobe, rep.width, rep.height, progress, st.neglect);
       add_spots(result.map, shared.split->spots, src.width(), src.height(), lobe, shared.fraction,
                 still);
@@ -302,8 +336,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
     }
     case Method::kSampled: {
       if (!shared.sampler) {
-        shared.source_pyramid = build_pyramid(src, 1);
-        shared.sampler = std::make_unique<EnvSampler>(src);
+        shared.source_pyramid = build_pyramid(as_source(shared), 1);
+        shared.sampler = std::make_unique<EnvSampler>(as_source(shared));
       }
       SampledSettings ss;
       ss.samples = st.samples;
@@ -424,17 +458,20 @@ void refine_worst(const LuminanceTable& table, const PrefilteredMap& pm, std::ve
 
 // progress(f), f in [0, 1] over the probes, is called from this thread between chunks of
 // probes (never from TBB's workers), so a cancel lands within one chunk's time.
-void verify(const Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
+void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   const PrefilterSettings& st = shared.settings;
   AccuracyReport& rep = pm.report;
   if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
   const auto t0 = Clock::now();
-  ProbeSet probes = accuracy_probes(shared.source, pm.map, pm.lobe, st.probes, st.seed);
+  const EnvMap& source = as_source(shared);
+  ProbeSet probes = accuracy_probes(source, pm.map, pm.lobe, st.probes, st.seed);
   for (const Vec3& d : shared.hints) probes.add(d, ProbeSite::kTruncation);
   const std::vector<Vec3>& dirs = probes.dirs;
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
-  const LuminanceTable table(shared.source, st.neglect);
+  // One table for every lobe's check (its luminances and trigonometry), of the source state.
+  if (!shared.table) shared.table = std::make_unique<LuminanceTable>(source, st.neglect);
+  const LuminanceTable& table = *shared.table;
   constexpr std::size_t kChunk = 32;
   for (std::size_t start = 0; start < dirs.size(); start += kChunk) {
     const std::size_t end = std::min(dirs.size(), start + kChunk);
@@ -490,10 +527,10 @@ Method choose_method(Shared& shared, const Lobe& lobe, int width, std::string* r
     return Method::kExact;
   }
   ensure_split(shared);
-  const EnvMap& level = shared.residual_pyramid[static_cast<std::size_t>(choose_level(lobe, shared.residual_pyramid))];
+  const EnvMap& level = residual_level(shared, choose_level(lobe, shared.residual_coarser));
   const int bands = sh_bands_for(lobe, shared.settings.tolerance);
   const double cp = pyramid_cost(lobe, level, shared.fraction, width);
-  if (bands > sh_band_cap(shared.source)) {
+  if (bands > sh_band_cap(shared.map)) {
     *reason = "width " + std::to_string(width) + " from the tolerance; pyramid, as sh would need band " +
               std::to_string(bands) + ", beyond what the source's rows resolve";
     return Method::kPyramid;
@@ -504,8 +541,8 @@ Method choose_method(Shared& shared, const Lobe& lobe, int width, std::string* r
   const int pb = std::max(bands, shared.chain_bands);
   const double projection = shared.coeffs.max_band >= bands
                                 ? 0.0
-                                : static_cast<double>(shared.source.height()) *
-                                      (static_cast<double>(shared.source.width()) * pb + 4.0 * pb * pb) * 3.0 /
+                                : static_cast<double>(shared.map.height()) *
+                                      (static_cast<double>(shared.map.width()) * pb + 4.0 * pb * pb) * 3.0 /
                                       shared.chain_lobes;
   const double cs = sh_cost(bands, width) + projection;
   char buf[256];
@@ -518,7 +555,7 @@ Method choose_method(Shared& shared, const Lobe& lobe, int width, std::string* r
 
 }  // namespace
 
-std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lobe>& lobes,
+std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lobes,
                                       const PrefilterSettings& settings, const ProgressFn& progress) {
   if (source.empty()) throw Error(ErrorCode::kInvalidArgument, "prefilter: empty source map");
   if (!(settings.tolerance > 0.0) || settings.tolerance > 1.0) {
@@ -541,15 +578,17 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   if (settings.samples < 2 && settings.method == Method::kSampled) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: sampled needs at least 2 samples");
   }
-  Shared shared(source, settings);
-  shared.fraction = support_fraction(source, settings.neglect);
+  const int source_width = source.width(), source_height = source.height();
+  const int band_cap = sh_band_cap(source);
+  Shared shared(std::move(source), settings);
+  shared.fraction = support_fraction(shared.map, settings.neglect);
   shared.chain_lobes = 0;
   for (const Lobe& l : lobes) {
     if (l.kind == Lobe::Kind::kMirror) continue;
     ++shared.chain_lobes;
     const int need = settings.sh_bands > 0 ? settings.sh_bands : sh_bands_for(l, settings.tolerance);
-    if (settings.method == Method::kAuto && need > sh_band_cap(source)) continue;  // auto: pyramid
-    shared.chain_bands = std::max(shared.chain_bands, sh_tail_band(std::min(need, sh_band_cap(source)), sh_band_cap(source)));
+    if (settings.method == Method::kAuto && need > band_cap) continue;  // auto: pyramid
+    shared.chain_bands = std::max(shared.chain_bands, sh_tail_band(std::min(need, band_cap), band_cap));
   }
   shared.chain_lobes = std::max(1, shared.chain_lobes);
   // Auto's first choice is never more than twice as wide as its source (finer texels add
@@ -561,7 +600,7 @@ std::vector<PrefilteredMap> prefilter(const EnvMap& source, const std::vector<Lo
   // A source's resolution is that of its coarser axis: a 2:1 map as fine as its rows is
   // 2 x height wide (a 4097 x 1 strip, loaded with any_aspect, holds no more than a 2 x 1 map
   // and made 8194-wide outputs).
-  const int source_span = static_cast<int>(std::min<std::int64_t>(source.width(), 2 * std::int64_t{source.height()}));
+  const int source_span = static_cast<int>(std::min<std::int64_t>(source_width, 2 * std::int64_t{source_height}));
   const int auto_max_width = std::min(max_width, std::max(64, 2 * source_span));
 
   std::vector<PrefilteredMap> out;

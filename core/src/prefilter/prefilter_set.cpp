@@ -320,7 +320,7 @@ std::size_t PrefilterFolderResult::made_count() const {
   return n;
 }
 
-PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector<Lobe>& lobes,
+PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>& lobes,
                                             const PrefilterSettings& settings,
                                             const std::string& dir, const PrefilterSource& source,
                                             const PrefilterFolderOptions& options,
@@ -367,7 +367,8 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
     }
   }
   if (!missing.empty()) {
-    std::vector<PrefilteredMap> made = prefilter(map, missing, settings, progress);
+    const Convention convention = map.convention();
+    std::vector<PrefilteredMap> made = prefilter(std::move(map), missing, settings, progress);
     std::size_t k = 0;
     for (std::size_t i = 0; i < lobes.size(); ++i) {
       if (!out.reused[i]) out.maps[i] = std::move(made[k++]);
@@ -396,7 +397,7 @@ PrefilterFolderResult prefilter_into_folder(const EnvMap& map, const std::vector
       write.push_back(false);
       records.push_back({mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits});
     }
-    write_set(dir, listed, write, records, source, map.convention(), set, matched);
+    write_set(dir, listed, write, records, source, convention, set, matched);
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
   } else {
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));

@@ -30,13 +30,19 @@ EnvMap downsample(const EnvMap& map) {
   return out;
 }
 
-std::vector<EnvMap> build_pyramid(const EnvMap& map, int min_height) {
+std::vector<EnvMap> coarser_levels(const EnvMap& map, int min_height) {
   std::vector<EnvMap> levels;
-  levels.push_back(map);
-  while (levels.back().height() > min_height && levels.back().width() % 2 == 0 &&
-         levels.back().height() % 2 == 0) {
-    levels.push_back(downsample(levels.back()));
+  const EnvMap* last = &map;
+  while (last->height() > min_height && last->width() % 2 == 0 && last->height() % 2 == 0) {
+    levels.push_back(downsample(*last));
+    last = &levels.back();
   }
+  return levels;
+}
+
+std::vector<EnvMap> build_pyramid(const EnvMap& map, int min_height) {
+  std::vector<EnvMap> levels = coarser_levels(map, min_height);
+  levels.insert(levels.begin(), map);
   return levels;
 }
 

@@ -16,4 +16,8 @@ EnvMap downsample(const EnvMap& map);
 // to the first level with a side of at most `min_height` or an odd side.
 std::vector<EnvMap> build_pyramid(const EnvMap& map, int min_height = 4);
 
+// build_pyramid without level 0: element k is level k + 1. For callers that keep the map
+// itself, so the full-resolution level is not copied (at 16k that copy is 1.5 GiB).
+std::vector<EnvMap> coarser_levels(const EnvMap& map, int min_height = 4);
+
 }  // namespace ibl

@@ -143,13 +143,13 @@ double point_readback_error(const Lobe& lobe, Convention c, int width, int heigh
   return worst;
 }
 
-ReadbackModel make_readback_model(const EnvMap& source, const SpotSplit& split) {
+ReadbackModel make_readback_model(const EnvMap& residual, const SpotSplit& split) {
   ReadbackModel m;
   m.spots = split.spots;
-  m.source_width = source.width();
-  m.source_height = source.height();
-  m.convention = source.convention();
-  const EnvMap& r = split.residual;
+  m.source_width = residual.width();
+  m.source_height = residual.height();
+  m.convention = residual.convention();
+  const EnvMap& r = residual;
   double sum = 0;
   for (int y = 0; y < r.height(); ++y) {
     double row = 0;

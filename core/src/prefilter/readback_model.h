@@ -81,8 +81,9 @@ struct ReadbackModel {
   mutable std::map<std::pair<double, int>, std::vector<std::pair<double, double>>> cache;
 };
 
-// The model of a source and its spot split (the spots and the residual's mean).
-ReadbackModel make_readback_model(const EnvMap& source, const SpotSplit& split);
+// The model of a source and its spot split (the spots and the residual's mean): `residual`
+// is the spot-free map (split.residual, or the map after to_spot_free).
+ReadbackModel make_readback_model(const EnvMap& residual, const SpotSplit& split);
 
 // The predicted largest read-back error of `lobe`'s map at `width`, relative to `peak`, the
 // map's peak luminance (<= 0: estimated as the brightest cluster's k(1) P + the residual's

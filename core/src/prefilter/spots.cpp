@@ -6,6 +6,7 @@
 #include <cmath>
 #include <mutex>
 #include <numeric>
+#include <unordered_map>
 
 #include "ibl/equirect.h"
 #include "ibl/error.h"
@@ -15,33 +16,37 @@
 
 namespace ibl {
 
-SpotSplit split_spots(const EnvMap& map, int max_spots, double ratio) {
+SpotSplit find_spots(const EnvMap& map, int max_spots, double ratio) {
   if (max_spots < 0 || !(ratio >= 1.0)) {
     throw Error(ErrorCode::kInvalidArgument, "split_spots: max_spots must be >= 0 and ratio >= 1");
   }
   SpotSplit out;
-  out.residual = map;
   out.spot_energy = Rgb(0, 0, 0);
   if (max_spots == 0) return out;
-
-  std::vector<float> lum(map.texel_count());
+  // Each texel's luminance, rounded to float as the comparisons below take it.
+  const auto lum_at = [&](int x, int y) { return static_cast<float>(luminance(map.at(x, y))); };
   double mean = 0;
   for (int y = 0; y < map.height(); ++y) {
     double row = 0;
-    for (int x = 0; x < map.width(); ++x) {
-      const double l = luminance(map.at(x, y));
-      lum[static_cast<std::size_t>(y) * map.width() + x] = static_cast<float>(l);
-      row += l;
-    }
+    for (int x = 0; x < map.width(); ++x) row += luminance(map.at(x, y));
     mean += row * map.texel_solid_angle(y);
   }
   mean /= kFourPi;
   double clamp = ratio * mean;
-  if (lum.size() > static_cast<std::size_t>(max_spots)) {
-    std::vector<float> sorted = lum;
-    std::nth_element(sorted.begin(), sorted.begin() + max_spots, sorted.end(), std::greater<float>());
-    clamp = std::max(clamp, static_cast<double>(sorted[static_cast<std::size_t>(max_spots)]));
+  // The (max_spots + 1)-th brightest texel matters only when it is above ratio x mean, so
+  // only the texels above that are ranked.
+  std::vector<float> above;
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      const float l = lum_at(x, y);
+      if (l > clamp) above.push_back(l);
+    }
   }
+  if (above.size() > static_cast<std::size_t>(max_spots)) {
+    std::nth_element(above.begin(), above.begin() + max_spots, above.end(), std::greater<float>());
+    clamp = std::max(clamp, static_cast<double>(above[static_cast<std::size_t>(max_spots)]));
+  }
+  std::vector<float>().swap(above);
   out.clamp_luminance = clamp;
   if (!(clamp > 0.0)) return out;  // a black map has no spots
 
@@ -49,19 +54,33 @@ SpotSplit split_spots(const EnvMap& map, int max_spots, double ratio) {
   for (int y = 0; y < map.height(); ++y) {
     const double omega = map.texel_solid_angle(y);
     for (int x = 0; x < map.width(); ++x) {
-      const double l = lum[static_cast<std::size_t>(y) * map.width() + x];
+      const double l = lum_at(x, y);
       if (l <= clamp || static_cast<int>(out.spots.size()) >= max_spots) continue;
       const Rgb c = map.at(x, y);
       const Rgb kept = c * static_cast<float>(clamp / l);
       const Rgb excess = c - kept;
-      out.residual.set(x, y, kept);
-      out.spots.push_back({x, y, excess});
+      out.spots.push_back({x, y, excess, kept, c});
       for (int k = 0; k < 3; ++k) energy[k] += excess[k] * omega;
     }
   }
   out.spot_energy = Rgb(static_cast<float>(energy[0]), static_cast<float>(energy[1]),
                         static_cast<float>(energy[2]));
   return out;
+}
+
+SpotSplit split_spots(const EnvMap& map, int max_spots, double ratio) {
+  SpotSplit out = find_spots(map, max_spots, ratio);
+  out.residual = map;
+  to_spot_free(out.residual, out.spots);
+  return out;
+}
+
+void to_spot_free(EnvMap& map, const std::vector<Spot>& spots) {
+  for (const Spot& s : spots) map.set(s.x, s.y, s.kept);
+}
+
+void to_source(EnvMap& map, const std::vector<Spot>& spots) {
+  for (const Spot& s : spots) map.set(s.x, s.y, s.source);
 }
 
 int default_spot_cap(const EnvMap& map) {
@@ -96,28 +115,33 @@ std::vector<PointSpot> point_spots(const std::vector<Spot>& spots, int sw, int s
                                    int rows) {
   const int cols = rows == sh ? sw : 2 * rows;
   struct Cell {
+    std::size_t index = 0;  // in the rows x cols grid
     Vec3 dir{0, 0, 0};
     double power[3] = {0, 0, 0};
-    bool used = false;
   };
-  std::vector<Cell> cells(static_cast<std::size_t>(rows) * cols);
-  std::vector<std::size_t> order;  // cells in the order they were first used (deterministic)
+  // Only the cells that hold a spot, in the order they were first used (deterministic): a
+  // dense grid took 290 MB for the narrow lobes of an 8k map, for a few thousand spots.
+  std::vector<Cell> cells;
+  std::unordered_map<std::size_t, std::size_t> slot;  // grid index -> position in cells
   for (const Spot& s : spots) {
     const int cy = rows == sh ? s.y : std::min(rows - 1, static_cast<int>((s.y + 0.5) * rows / sh));
     const int cx = rows == sh ? s.x : std::min(cols - 1, static_cast<int>((s.x + 0.5) * cols / sw));
     const std::size_t i = static_cast<std::size_t>(cy) * cols + cx;
-    Cell& cell = cells[i];
-    if (!cell.used) order.push_back(i);
-    cell.used = true;
+    const auto found = slot.emplace(i, cells.size());
+    if (found.second) {
+      cells.emplace_back();
+      cells.back().index = i;
+    }
+    Cell& cell = cells[found.first->second];
     const double omega = texel_solid_angle(sw, sh, s.y);
     const Vec3 d = texel_direction(c, sw, sh, s.x, s.y);
     cell.dir += d * (luminance(s.excess) * omega);
     for (int k = 0; k < 3; ++k) cell.power[k] += s.excess[k] * omega;
   }
   std::vector<PointSpot> out;
-  out.reserve(order.size());
-  for (std::size_t i : order) {
-    const Cell& cell = cells[i];
+  out.reserve(cells.size());
+  for (const Cell& cell : cells) {
+    const std::size_t i = cell.index;
     // A cell is far smaller than a hemisphere, so the weighted sum of its unit directions
     // cannot cancel; a cell of spots with zero luminance (pure chroma) keeps its first one.
     Vec3 d = cell.dir;

@@ -18,12 +18,15 @@ namespace ibl {
 struct Spot {
   int x = 0;         // source texel
   int y = 0;
-  Rgb excess;        // radiance above the clamp level (the residual keeps the rest)
+  Rgb excess{0, 0, 0};  // radiance above the clamp level (the residual keeps the rest)
+  Rgb kept{0, 0, 0};    // the residual's value at this texel
+  Rgb source{0, 0, 0};  // the map's own value here, bit for bit (to_source restores it)
 };
 
 struct SpotSplit {
   std::vector<Spot> spots;
-  EnvMap residual;   // the map with each spot texel scaled down to the clamp luminance
+  EnvMap residual;   // split_spots: the map with each spot texel scaled down to the clamp
+                     // luminance; find_spots leaves it empty
   double clamp_luminance = 0;
   Rgb spot_energy;   // sum of excess * solid angle: the power moved out of the residual
 };
@@ -32,8 +35,18 @@ struct SpotSplit {
 // the luminance of the (max_spots + 1)-th brightest texel) become spots; each keeps its hue
 // in the residual: residual = L * clamp / lum(L), excess = L - residual, so
 // residual + spots = map exactly (per channel, up to float rounding). max_spots = 0 gives no
-// spots.
+// spots. find_spots makes no copy of the map (the residual stays empty): with to_spot_free
+// and to_source one full-resolution map serves as both (issue 16: a 16k map is 1.5 GiB, and
+// the spots are at most one texel in 256). Its working memory is the texels brighter than
+// ratio x the mean, not a luminance copy of the map.
+SpotSplit find_spots(const EnvMap& map, int max_spots = 2048, double ratio = 16.0);
+// find_spots plus the residual as a copy of the map.
 SpotSplit split_spots(const EnvMap& map, int max_spots = 2048, double ratio = 16.0);
+
+// Writes each spot's `kept` value into its texel (the map becomes the residual), or its
+// `source` value (the map is again the one find_spots saw, bit for bit).
+void to_spot_free(EnvMap& map, const std::vector<Spot>& spots);
+void to_source(EnvMap& map, const std::vector<Spot>& spots);
 
 // The prefilter's number of spots (PrefilterSettings::max_spots = -1): one in 256 of the
 // map's texels, the same share of the sphere at every size.

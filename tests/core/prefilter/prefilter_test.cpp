@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "ibl/error.h"
@@ -303,6 +304,39 @@ TEST(Prefilter, CancelDuringTheCheck) {
   }
   EXPECT_TRUE(saw_check);
   EXPECT_LT(last, 1.0);
+}
+
+
+// One full-resolution map serves as the source and as its spot-free residual (issue 16): the
+// call rewrites the spot texels when it moves between the two. A mirror between two pyramid
+// lobes must still be the source bit for bit, and each lobe's map and measured error must be
+// what a call of its own gives.
+TEST(Prefilter, OneMapServesAsSourceAndResidual) {
+  EnvMap map = make_sky(256, 128);
+  for (int i = 0; i < 6; ++i) map.set(30 + 37 * i, 40 + 5 * i, Rgb(5e3f, 4e3f, 3e3f));
+  PrefilterSettings s;
+  s.method = Method::kPyramid;
+  s.width = 64;
+  const std::vector<Lobe> chain{Lobe::diffuse(), Lobe::mirror(), Lobe::phong(64), Lobe::mirror()};
+  const std::vector<PrefilteredMap> out = prefilter(map, chain, s);
+  ASSERT_EQ(out.size(), chain.size());
+  for (std::size_t i : {std::size_t(1), std::size_t(3)}) {
+    ASSERT_EQ(out[i].map.texel_count(), map.texel_count());
+    EXPECT_EQ(std::memcmp(out[i].map.data(), map.data(), sizeof(float) * 3 * map.texel_count()), 0) << i;
+  }
+  for (std::size_t i : {std::size_t(0), std::size_t(2)}) {
+    const PrefilteredMap alone = prefilter(map, {chain[i]}, s).front();
+    ASSERT_EQ(alone.map.texel_count(), out[i].map.texel_count());
+    EXPECT_EQ(std::memcmp(alone.map.data(), out[i].map.data(), sizeof(float) * 3 * alone.map.texel_count()), 0)
+        << chain[i].name();
+    EXPECT_EQ(alone.report.measured_max, out[i].report.measured_max) << chain[i].name();
+    EXPECT_GT(out[i].report.spots, 0) << chain[i].name();
+  }
+  // Moved in, the map gives the same maps as copied in.
+  const std::vector<PrefilteredMap> moved = prefilter(EnvMap(map), chain, s);
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    EXPECT_EQ(std::memcmp(moved[i].map.data(), out[i].map.data(), sizeof(float) * 3 * out[i].map.texel_count()), 0) << i;
+  }
 }
 
 }  // namespace

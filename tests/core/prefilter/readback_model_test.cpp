@@ -86,7 +86,9 @@ TEST(ReadbackModel, DiffuseKinkIsAQuarterTexel) {
 
 TEST(ReadbackModel, ClustersMergeNeighboursAndKeepPower) {
   const int w = 64, h = 32;
-  std::vector<Spot> spots{{10, 10, Rgb(4, 4, 4)}, {11, 10, Rgb(2, 2, 2)}, {40, 20, Rgb(1, 1, 1)}};
+  const Rgb none(0, 0, 0);
+  std::vector<Spot> spots{{10, 10, Rgb(4, 4, 4), none, none}, {11, 10, Rgb(2, 2, 2), none, none},
+                          {40, 20, Rgb(1, 1, 1), none, none}};
   const auto clusters = spot_clusters(spots, w, h, Convention::kBlender, 0.15, 8);
   ASSERT_EQ(clusters.size(), 2u);
   const double p0 = 4 * texel_solid_angle(w, h, 10), p1 = 2 * texel_solid_angle(w, h, 10);
