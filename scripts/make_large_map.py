@@ -97,6 +97,8 @@ def main():
         fail(f"{source}: resize to {width}: {big.geterror()}")
     pixels = big.get_pixels(oiio.FLOAT).reshape(width // 2, width, 3)
     del big
+    # The resize filter rings below zero next to sharp edges; radiance cannot be negative.
+    np.maximum(pixels, 0.0, out=pixels)
     # The mean radiance by solid angle (rows weighted by cos of latitude).
     rows = (np.arange(width // 2) + 0.5) / (width // 2)
     weight = np.cos((0.5 - rows) * math.pi)
