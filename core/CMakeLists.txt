@@ -8,7 +8,7 @@ set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.c
 set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/png_precheck.cpp io/exr_precheck.cpp io/content_hash.cpp io/input_file.cpp io/map_storage.cpp)
 set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/sh_project.cpp prefilter/sh_render.cpp
-                       prefilter/exact.cpp prefilter/kernel_power.cpp prefilter/pyramid.cpp prefilter/spots.cpp
+                       prefilter/exact.cpp prefilter/check_reference.cpp prefilter/kernel_power.cpp prefilter/pyramid.cpp prefilter/spots.cpp
                        prefilter/sampled.cpp prefilter/probe_set.cpp prefilter/readback_model.cpp prefilter/prefilter.cpp prefilter/prefilter_set.cpp)
 set(IBL_CORE_LIGHT     light/sun_grid.cpp light/sun_background.cpp light/sun_regions.cpp
                        light/sun_fill.cpp light/disk_fit.cpp light/sun.cpp light/median_cut.cpp

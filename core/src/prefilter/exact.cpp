@@ -118,7 +118,10 @@ double kernel_weight_sum_at(int width, int height, Convention convention, const 
 }
 
 LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
-    : src_(src), neglect_(neglect), fraction_(support_fraction(src, neglect)) {
+    : LuminanceTable(src, neglect, support_fraction(src, neglect)) {}
+
+LuminanceTable::LuminanceTable(const EnvMap& src, double neglect, double fraction)
+    : src_(src), neglect_(neglect), fraction_(fraction) {
   const int w = src.width(), h = src.height();
   lum_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   for (int y = 0; y < h; ++y)
@@ -138,11 +141,19 @@ LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
 }
 
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir) {
+  const EnvMap& src = table.source();
+  check_lobe_and_map(src, lobe);
+  if (subsamples_for(lobe, src.height()) != 1) return luminance(convolve_exact_at(src, lobe, dir, table.neglect()));
+  const ExactLuminanceSums sums = exact_luminance_sums(table, lobe, dir);
+  return sums.weight > 0.0 ? sums.acc / sums.weight : 0.0;
+}
+
+ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir) {
   const EnvMap& src = table.src_;
   check_lobe_and_map(src, lobe);
   const int w = src.width(), h = src.height();
   const int m = subsamples_for(lobe, h);
-  if (m != 1) return luminance(convolve_exact_at(src, lobe, dir, table.neglect_));
+  if (m != 1) throw Error(ErrorCode::kInvalidArgument, "exact_luminance_sums: the lobe needs sub-samples on this map");
   const Vec3 r = dir.normalized();
   const double t_c = detail::support_cos(lobe, table.fraction_, m, w, h);
   const double cos_r = r.z;
@@ -207,7 +218,10 @@ double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe
     acc += omega * row_acc;
     weight_sum += omega * row_weight;
   }
-  return weight_sum > 0.0 ? acc / weight_sum : 0.0;
+  ExactLuminanceSums out;
+  out.acc = acc;
+  out.weight = weight_sum;
+  return out;
 }
 
 namespace {

@@ -44,13 +44,23 @@ double kernel_weight_sum_at(int width, int height, Convention convention, const 
 // sum of the luminances, so one channel replaces three), each column's cos and sin of azimuth
 // and each row's polar angle and solid angle (so the inner loop has no trigonometry), and the
 // support fraction of support_fraction() (a whole pass over the map, no longer one per probe).
+// The two sums of exact_luminance_sums (below).
+struct ExactLuminanceSums {
+  double acc = 0, weight = 0;
+};
+
 class LuminanceTable {
  public:
   LuminanceTable(const EnvMap& src, double neglect = kDefaultNeglect);
+  // With the support fraction given: a coarser level of a map sums over the same support
+  // as the map itself (check_reference.h).
+  LuminanceTable(const EnvMap& src, double neglect, double fraction);
   const EnvMap& source() const { return src_; }
+  double fraction() const { return fraction_; }
+  double neglect() const { return neglect_; }
 
  private:
-  friend double convolve_exact_luminance_at(const LuminanceTable&, const Lobe&, const Vec3&);
+  friend ExactLuminanceSums exact_luminance_sums(const LuminanceTable&, const Lobe&, const Vec3&);
   const EnvMap& src_;
   std::vector<float> lum_;
   std::vector<double> col_cos_, col_sin_, row_cos_, row_sin_, row_omega_;
@@ -64,6 +74,12 @@ class LuminanceTable {
 // a fraction in vectorised float, within 1e-6 of std::pow). Lobes narrow enough to need
 // sub-samples (subsamples_for > 1) or a delta fall back to convolve_exact_at.
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir);
+
+// The two sums convolve_exact_luminance_at divides, for a lobe that needs no sub-samples
+// (subsamples_for(lobe, height) == 1; kInvalidArgument otherwise): acc = sum of omega t^n
+// lum over the support, weight = sum of omega t^n (the kernel's constant factor left out, as
+// it cancels), t = cos of the angle to `dir`; n = 1 for diffuse.
+ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir);
 
 // The work of convolve_exact(src, lobe, out_width, out_height, neglect) in multiply-adds,
 // estimated before it starts from the source texels inside the support cone (the cone's share

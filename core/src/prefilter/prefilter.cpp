@@ -6,10 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 #include "ibl/env_sampler.h"
 #include "ibl/error.h"
+#include "prefilter/check_reference.h"
 #include "prefilter/exact.h"
 #include "sphere/frame.h"
 #include "prefilter/probe_set.h"
@@ -134,6 +136,7 @@ struct Shared {
   std::vector<EnvMap> residual_coarser;      // levels 1, 2, ... of the spot-free pyramid
   std::vector<EnvMap> source_pyramid;        // for sampled
   std::unique_ptr<LuminanceTable> table;     // the check's, of the source
+  std::map<int, std::unique_ptr<LuminanceTable>> level_tables;  // the check's, of coarser levels
   std::unique_ptr<EnvSampler> sampler;
   ShCoeffs coeffs;                           // of the spot-free map, for sh
   double projection_seconds = 0;
@@ -407,7 +410,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
 
 // The pattern search of verify(): appends every direction it evaluates (with its start's
 // site) to dirs/sites/err/ref.
-void refine_worst(const LuminanceTable& table, const PrefilteredMap& pm, std::vector<Vec3>& dirs,
+void refine_worst(const std::function<double(const Vec3&)>& reference, const PrefilteredMap& pm, std::vector<Vec3>& dirs,
                   std::vector<ProbeSite>& sites, std::vector<double>& err, std::vector<double>& ref,
                   const ProgressFn& progress) {
   constexpr int kStarts = 8, kRounds = 6;
@@ -433,7 +436,7 @@ void refine_worst(const LuminanceTable& table, const PrefilteredMap& pm, std::ve
     }
     std::vector<double> e(next.size()), r(next.size());
     tbb::parallel_for(std::size_t(0), next.size(), [&](std::size_t i) {
-      r[i] = convolve_exact_luminance_at(table, pm.lobe, next[i]);
+      r[i] = reference(next[i]);
       e[i] = std::fabs(luminance(pm.map.lookup(next[i])) - r[i]);
     });
     for (std::size_t c = 0; c < climbers.size(); ++c) {
@@ -463,6 +466,7 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   AccuracyReport& rep = pm.report;
   if (pm.lobe.kind == Lobe::Kind::kMirror || st.probes <= 0) return;
   const auto t0 = Clock::now();
+  ensure_split(shared);  // first: it leaves the map spot-free
   const EnvMap& source = as_source(shared);
   ProbeSet probes = accuracy_probes(source, pm.map, pm.lobe, st.probes, st.seed);
   for (const Vec3& d : shared.hints) probes.add(d, ProbeSite::kTruncation);
@@ -472,11 +476,26 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   // One table for every lobe's check (its luminances and trigonometry), of the source state.
   if (!shared.table) shared.table = std::make_unique<LuminanceTable>(source, st.neglect);
   const LuminanceTable& table = *shared.table;
+  const std::function<double(const Vec3&)> full = [&](const Vec3& d) {
+    return convolve_exact_luminance_at(table, pm.lobe, d);
+  };
+  // On a large source, wide lobes are checked against a coarser level plus the spots
+  // (check_reference.h); what that leaves out is measured below and added.
+  const int level = check_reference_level(pm.lobe, source.width(), source.height(),
+                                          1 + static_cast<int>(shared.residual_coarser.size()), st.check_full_texels);
+  std::unique_ptr<CheckReference> reduced;
+  if (level > 0) {
+    std::unique_ptr<LuminanceTable>& lt = shared.level_tables[level];
+    if (!lt) lt = std::make_unique<LuminanceTable>(shared.residual_coarser[static_cast<std::size_t>(level - 1)], st.neglect, shared.fraction);
+    reduced = std::make_unique<CheckReference>(*lt, shared.split->spots, source.width(), source.height(), pm.lobe);
+  }
+  const std::function<double(const Vec3&)> reference =
+      reduced ? std::function<double(const Vec3&)>([&](const Vec3& d) { return reduced->at(d); }) : full;
   constexpr std::size_t kChunk = 32;
   for (std::size_t start = 0; start < dirs.size(); start += kChunk) {
     const std::size_t end = std::min(dirs.size(), start + kChunk);
     tbb::parallel_for(start, end, [&](std::size_t i) {
-      ref_lum[i] = convolve_exact_luminance_at(table, pm.lobe, dirs[i]);
+      ref_lum[i] = reference(dirs[i]);
       err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
     });
     if (progress && !progress(static_cast<double>(end) / static_cast<double>(dirs.size()))) {
@@ -494,7 +513,34 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   // diffuse map the placed probes found 0.042% where dense probes found 0.068%.
   std::vector<Vec3> all = dirs;
   std::vector<ProbeSite> sites = probes.sites;
-  refine_worst(table, pm, all, sites, err, ref_lum, progress);
+  refine_worst(reference, pm, all, sites, err, ref_lum, progress);
+  // The coarser reference's own error: the full sum at the four worst probes and the four
+  // brightest references (where a spot's merged points or a block's mean would show), its
+  // largest difference added to every probe's error, and the exact error kept where known.
+  double reference_error = 0;
+  std::vector<std::size_t> exact_at;
+  if (reduced) {
+    std::vector<std::size_t> by_err(err.size()), by_ref(err.size());
+    for (std::size_t i = 0; i < err.size(); ++i) by_err[i] = by_ref[i] = i;
+    std::sort(by_err.begin(), by_err.end(), [&](std::size_t a, std::size_t b) { return err[a] > err[b]; });
+    std::sort(by_ref.begin(), by_ref.end(), [&](std::size_t a, std::size_t b) { return ref_lum[a] > ref_lum[b]; });
+    for (const auto* list : {&by_err, &by_ref}) {
+      for (std::size_t k = 0, taken = 0; k < list->size() && taken < 4; ++k) {
+        const std::size_t i = (*list)[k];
+        if (std::find(exact_at.begin(), exact_at.end(), i) != exact_at.end()) continue;
+        exact_at.push_back(i);
+        ++taken;
+      }
+    }
+    std::vector<double> exact(exact_at.size());
+    tbb::parallel_for(std::size_t(0), exact_at.size(), [&](std::size_t k) { exact[k] = full(all[exact_at[k]]); });
+    for (std::size_t k = 0; k < exact_at.size(); ++k) {
+      const std::size_t i = exact_at[k];
+      reference_error = std::max(reference_error, std::fabs(exact[k] - ref_lum[i]));
+      ref_lum[i] = exact[k];
+      err[i] = std::fabs(luminance(pm.map.lookup(all[i])) - exact[k]);
+    }
+  }
   // The peak of the exact filtered map: the larger of the output's and the probes' peaks.
   double peak = rep.peak;
   for (double l : ref_lum) peak = std::max(peak, l);
@@ -505,6 +551,17 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
       worst = err[i];
       worst_at = i;
     }
+  }
+  worst += reference_error;
+  if (reduced) {
+    const EnvMap& lm = shared.residual_coarser[static_cast<std::size_t>(level - 1)];
+    char buf[260];
+    std::snprintf(buf, sizeof buf,
+                  "; checked against level %d (%dx%d) of the spot-free map + %d spot points, which differed "
+                  "from the full %dx%d sum by at most %.3g%% of the peak at %d probes (added to the error)",
+                  level, lm.width(), lm.height(), reduced->point_count(), source.width(), source.height(),
+                  peak > 0 ? 100.0 * reference_error / peak : 0.0, static_cast<int>(exact_at.size()));
+    rep.detail += buf;
   }
   rep.worst_site = all.empty() ? "" : std::string(probe_site_name(sites[worst_at])) + (worst_at >= placed ? ", refined" : "");
   rep.worst_direction = all.empty() ? Vec3(0, 0, 0) : all[worst_at];

@@ -89,13 +89,6 @@ int default_spot_cap(const EnvMap& map) {
 
 namespace {
 
-// A spot, or a cluster of spots, as a point: its direction (polar angle and world azimuth,
-// convention.h) and its power (excess radiance x solid angle, summed over the cluster).
-struct PointSpot {
-  double cos_t, sin_t, phi;
-  Rgb power;
-};
-
 // Cells of the clustering grid are at most this fraction of the lobe's angular radius. A
 // cluster stands for its spots as one point at their power-weighted mean direction, so the
 // first-order term of the kernel's Taylor expansion cancels and the error is the second-
@@ -173,6 +166,10 @@ SpotGeometry spot_geometry(const Spot& s, int w, int h, Convention c) {
 }
 
 }  // namespace
+
+std::vector<PointSpot> lobe_points(const std::vector<Spot>& spots, int sw, int sh, Convention c, const Lobe& lobe) {
+  return point_spots(spots, sw, sh, c, cluster_rows(lobe, sh));
+}
 
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
                double fraction, const std::function<bool()>& keep_going) {
@@ -254,30 +251,42 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       const double theta_o = kPi * (yo + 0.5) / ho;
       const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
       std::vector<double> weight(static_cast<std::size_t>(phases), 0.0);
-      std::vector<int> xs;
       std::vector<double> ks;
       for (std::size_t j = 0; j < points.size(); ++j) {
         const PointSpot& p = points[j];
+        const double half = detail::cone_half_width(cos_o, sin_o, p.cos_t, p.sin_t, t_c);
+        if (half < 0.0) continue;
         const double a = cos_o * p.cos_t, b = sin_o * p.sin_t;
         const double bc = b * point_cos[j], bs = b * point_sin[j];
-        xs.clear();
-        ks.clear();
-        for_columns(cos_o, sin_o, p.cos_t, p.sin_t, p.phi, t_c, [&](int x, double) {
-          xs.push_back(x);
-          ks.push_back(a + bc * col_cos[static_cast<std::size_t>(x)] + bs * col_sin[static_cast<std::size_t>(x)]);
-        });
-        const int count = static_cast<int>(ks.size());
+        // The columns for_columns visits, as at most two contiguous runs, [x0, wo) and
+        // [0, rest), so the kernel's argument is one pass over the column tables and the
+        // phase a counter (no division per column).
+        double s_spot = blender ? 0.5 - p.phi / kTwoPi : p.phi / kTwoPi;
+        s_spot -= std::floor(s_spot);
+        const double centre = s_spot * wo - 0.5;
+        const int reach = std::min(wo / 2 + 1, static_cast<int>(std::ceil(half / dphi_o + 0.5)));
+        int x0 = (static_cast<int>(std::floor(centre)) - reach) % wo;
+        if (x0 < 0) x0 += wo;
+        const int count = std::min(wo, 2 * reach + 2);
+        ks.resize(static_cast<std::size_t>(count));
+        for (int i = 0, x = x0; i < count; ++i, x = x + 1 == wo ? 0 : x + 1) {
+          ks[static_cast<std::size_t>(i)] =
+              a + bc * col_cos[static_cast<std::size_t>(x)] + bs * col_sin[static_cast<std::size_t>(x)];
+        }
         kernel_power_in_place(ks.data(), count, lobe.exponent);
-        for (int i = 0; i < count; ++i) {
+        int phase = x0 % phases;
+        for (int i = 0, x = x0; i < count; ++i) {
           const double k = scale * ks[static_cast<std::size_t>(i)];
-          if (k <= 0.0) continue;
-          const int x = xs[static_cast<std::size_t>(i)];
-          double& wsum = weight[static_cast<std::size_t>(x % phases)];
-          if (wsum == 0.0) {
-            wsum = normalise ? kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo))
-                             : 1.0;
+          if (k > 0.0) {
+            double& wsum = weight[static_cast<std::size_t>(phase)];
+            if (wsum == 0.0) {
+              wsum = normalise ? kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo))
+                               : 1.0;
+            }
+            if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k / wsum));
           }
-          if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k / wsum));
+          if (++x == wo) x = 0;
+          if (++phase == phases) phase = 0;
         }
       }
     });

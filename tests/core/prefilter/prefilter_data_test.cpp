@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "blender_data.h"
@@ -160,6 +161,31 @@ TEST(PrefilterData, ShCheckFindsTheTruncationError) {
                 name, 100 * real, 100 * r.measured_max, r.worst_site.c_str(), 100 * r.expected_error);
     EXPECT_LE(real, 1.5 * r.measured_max) << name << ": " << r.detail;
     EXPECT_GE(r.expected_error, real) << name << ": " << r.detail;
+  }
+}
+
+
+// The check's coarser reference (check_reference.h) states what the check over every texel
+// states, on every map, for the wide lobes it applies to: the same probes, the same worst
+// within 2e-4 of the peak (its own difference to the full sum is measured and added).
+TEST(PrefilterData, CoarserCheckStatesWhatTheFullCheckStates) {
+  const std::vector<Lobe> lobes{Lobe::diffuse(), Lobe::phong(2), Lobe::phong(6.35), Lobe::phong(20.2)};
+  for (const std::string& name : test::blender_data_maps()) {
+    const EnvMap m = test::load_blender_data(name);
+    PrefilterSettings coarse;
+    coarse.check_full_texels = 131072.0;
+    PrefilterSettings full = coarse;
+    full.check_full_texels = 1e18;
+    const std::vector<PrefilteredMap> a = prefilter(m, lobes, coarse);
+    const std::vector<PrefilteredMap> b = prefilter(m, lobes, full);
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      const AccuracyReport& ra = a[i].report;
+      const AccuracyReport& rb = b[i].report;
+      EXPECT_NE(ra.detail.find("checked against level 1 (512x256)"), std::string::npos) << name << " " << ra.detail;
+      EXPECT_EQ(rb.detail.find("checked against level"), std::string::npos) << name << " " << rb.detail;
+      EXPECT_NEAR(ra.measured_max, rb.measured_max, 2e-4) << name << " " << lobes[i].name();
+      EXPECT_EQ(ra.probes, rb.probes) << name << " " << lobes[i].name();
+    }
   }
 }
 
