@@ -120,12 +120,14 @@ double kernel_weight_sum_at(int width, int height, Convention convention, const 
 LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
     : LuminanceTable(src, neglect, support_fraction(src, neglect)) {}
 
-LuminanceTable::LuminanceTable(const EnvMap& src, double neglect, double fraction)
+LuminanceTable::LuminanceTable(const EnvMap& src, double neglect, double fraction, bool store_luminance)
     : src_(src), neglect_(neglect), fraction_(fraction) {
   const int w = src.width(), h = src.height();
-  lum_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) lum_[static_cast<std::size_t>(y) * w + x] = static_cast<float>(luminance(src.at(x, y)));
+  if (store_luminance) {
+    lum_.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) lum_[static_cast<std::size_t>(y) * w + x] = static_cast<float>(luminance(src.at(x, y)));
+  }
   const bool blender = src.convention() == Convention::kBlender;
   for (int x = 0; x < w; ++x) {
     const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
@@ -180,7 +182,7 @@ ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe&
     int x0 = (static_cast<int>(std::floor(centre)) - reach) % w;
     if (x0 < 0) x0 += w;
     const int count = std::min(w, 2 * reach + 2);
-    const float* row = table.lum_.data() + static_cast<std::size_t>(y) * w;
+    const float* row = table.lum_.empty() ? nullptr : table.lum_.data() + static_cast<std::size_t>(y) * w;
     const double* cc = table.col_cos_.data();
     const double* ss = table.col_sin_.data();
     // the columns as at most two contiguous runs: [x0, w) and [0, rest)
@@ -191,7 +193,14 @@ ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe&
         const int x = start + i;
         const double t = a + bc * cc[x] + bs * ss[x];
         tk[static_cast<std::size_t>(n + i)] = t > 0.0 ? t : 0.0;
-        lum[static_cast<std::size_t>(n + i)] = row[x];
+      }
+      if (row) {
+        for (int i = 0; i < len; ++i) lum[static_cast<std::size_t>(n + i)] = row[start + i];
+      } else {
+        // The luminance as the stored table rounds it (float), read from the map's RGB.
+        for (int i = 0; i < len; ++i) {
+          lum[static_cast<std::size_t>(n + i)] = static_cast<float>(luminance(src.at(start + i, y)));
+        }
       }
       n += len;
       left -= len;

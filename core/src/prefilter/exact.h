@@ -53,8 +53,10 @@ class LuminanceTable {
  public:
   LuminanceTable(const EnvMap& src, double neglect = kDefaultNeglect);
   // With the support fraction given: a coarser level of a map sums over the same support
-  // as the map itself (check_reference.h).
-  LuminanceTable(const EnvMap& src, double neglect, double fraction);
+  // as the map itself (check_reference.h). Without store_luminance the sums read each
+  // texel's luminance from the map's RGB (the same float values, a little slower): for the
+  // few full-resolution sums of a large source, whose table would be 0.5 GiB at 16k.
+  LuminanceTable(const EnvMap& src, double neglect, double fraction, bool store_luminance = true);
   const EnvMap& source() const { return src_; }
   double fraction() const { return fraction_; }
   double neglect() const { return neglect_; }

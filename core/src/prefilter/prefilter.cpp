@@ -474,7 +474,14 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
   // One table for every lobe's check (its luminances and trigonometry), of the source state.
-  if (!shared.table) shared.table = std::make_unique<LuminanceTable>(source, st.neglect);
+  // Over check_full_texels the full sums are few (narrow lobes' small supports and eight
+  // probes per lobe): a source over 2^22 texels (16 MiB of luminance) is read from its RGB
+  // rather than copied (the copy is 0.5 GiB at 16k; reading RGB cost 10% more at 1k).
+  if (!shared.table) {
+    const bool store = static_cast<double>(source.width()) * source.height() <= st.check_full_texels ||
+                       source.texel_count() <= (std::size_t(1) << 22);
+    shared.table = std::make_unique<LuminanceTable>(source, st.neglect, shared.fraction, store);
+  }
   const LuminanceTable& table = *shared.table;
   const std::function<double(const Vec3&)> full = [&](const Vec3& d) {
     return convolve_exact_luminance_at(table, pm.lobe, d);
