@@ -62,6 +62,8 @@ TEST(Exact, LuminanceTableMatchesTheFullSum) {
     for (int y = 0; y < 128; ++y)
       for (int x = 0; x < 256; ++x) m.set(x, y, r.at(x, y));
     const LuminanceTable table(m);
+    // Reading RGB instead of the stored luminance (large sources) gives the same sums.
+    const LuminanceTable direct(m, kDefaultNeglect, support_fraction(m), false);
     Pcg32 rng(5);
     std::vector<Vec3> dirs = {Vec3(0, 0, 1), Vec3(0, 0, -1), Vec3(-1, 0, 0), Vec3(-1, 1e-9, 0), Vec3(1, 0, 0)};
     for (int i = 0; i < 24; ++i) dirs.push_back(sample_uniform_sphere(Vec2(rng.next_double(), rng.next_double())));
@@ -72,6 +74,7 @@ TEST(Exact, LuminanceTableMatchesTheFullSum) {
         const double got = convolve_exact_luminance_at(table, lobe, d);
         ASSERT_NEAR(got, want, 2e-6 * std::max(1.0, std::fabs(want)))
             << lobe.name() << " at " << d.x << "," << d.y << "," << d.z;
+        ASSERT_EQ(convolve_exact_luminance_at(direct, lobe, d), got) << lobe.name();
       }
     }
   }
