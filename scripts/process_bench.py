@@ -87,8 +87,6 @@ def measure(ibl, source, verify, runs, scratch):
 
 def large_map(width, large_dir):
     path = os.path.join(large_dir, f"sunrise_{width}.exr")
-    if width == 1024:
-        return os.path.join(WORLD, "sunrise.exr")
     if not os.path.exists(path):
         subprocess.run(["/usr/bin/python3", os.path.join(HERE, "make_large_map.py"),
                         os.path.join(WORLD, "sunrise.exr"), str(width), path], check=True)

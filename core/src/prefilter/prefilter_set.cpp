@@ -383,7 +383,8 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
     }
     // The manifest lists the new maps, the reused ones and, from a manifest of this same
     // input, the maps of other lobes that are still there (a later call may want them).
-    std::vector<PrefilteredMap> listed = out.maps;
+    // Moved in and back out after writing: a copy held every map twice (60 MB at 1k).
+    std::vector<PrefilteredMap> listed = std::move(out.maps);
     std::vector<bool> write(lobes.size());
     std::vector<MapFileRecord> records(lobes.size());
     for (std::size_t i = 0; i < lobes.size(); ++i) {
@@ -398,6 +399,8 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
       records.push_back({mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits});
     }
     write_set(dir, listed, write, records, source, convention, set, matched);
+    listed.resize(lobes.size());
+    out.maps = std::move(listed);
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
   } else {
     for (const Lobe& l : lobes) out.paths.push_back(prefilter_map_path(dir, l));
