@@ -675,8 +675,20 @@ std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lo
     const ProgressFn sub = [&](double f) {
       return !progress || progress((static_cast<double>(i) + f * (settings.verify ? 0.7 : 1.0)) / total);
     };
-    const int width = settings.width > 0 ? settings.width
-                                         : choose_width(shared, lobe, settings.tolerance, auto_max_width);
+    int width = settings.width > 0 ? settings.width
+                                   : choose_width(shared, lobe, settings.tolerance, auto_max_width);
+    // A lobe narrower than a few source texels is smooth on its own scale, and its read-back
+    // error falls with the output's texels whatever the source holds (issue 18). Where the
+    // model predicts more than the tolerance at twice the source's width, auto goes on by the
+    // model, as the check's refinement below would by measurement: n = 4096 on sunrise.exr
+    // predicted 0.95% at 2048 wide (measured 0.87%) and 0.24% at 4096 (measured 0.22%); without
+    // the check the map stayed at 2048, over the tolerance, and with it the 2048 map was made,
+    // checked and thrown away.
+    if (settings.width == 0 && width == auto_max_width && auto_max_width < max_width &&
+        lobe.kind != Lobe::Kind::kMirror &&
+        predicted_readback_error(ensure_model(shared), lobe, width, -1.0) > settings.tolerance) {
+      width = choose_width(shared, lobe, settings.tolerance, max_width);
+    }
     Method method = settings.method;
     std::string reason;
     if (method == Method::kAuto) {
