@@ -8,7 +8,15 @@
 #  - where methods fail: docs/stability.md (about 15 minutes, most of it the always-exact row);
 #  - Cycles (1-1024 samples) and POV-Ray (radiosity counts 100-1600) on the same scene against
 #    the same reference: docs/cycles_bench.csv, docs/povray_bench.csv, docs/reference_chart.png
-#    (about 40 minutes).
+#    (about 40 minutes);
+#  - `ibl prefilter` as whole processes, with and without the check, on the eight maps and on
+#    sunrise.exr from 1k to 16k (made once into the cache by scripts/make_large_map.py), with
+#    peak memory: docs/process_bench.csv, docs/process_chart.png (about 3 minutes, 2 GB of
+#    large maps in the cache);
+#  - how wide a map must be for bilinear and for Blender's Cubic: docs/interpolation_bench.csv
+#    (about 5 minutes);
+#  - the addon's Prefilter button in headless Blender (the newest bpy environment of
+#    scripts/install-deps.sh): docs/addon_prefilter_bench.json (about a minute).
 # Existing results are kept unless --force.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +27,7 @@ maps=/usr/share/blender/datafiles/studiolights/world
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 cmake -S . -B build "${generator[@]}" >/dev/null
-cmake --build build -j "$(nproc)" --target ibl_bench_prefilter ibl_microbench ibl_bench_render ibl_bench_stability
+cmake --build build -j "$(nproc)" --target ibl ibl_c addon_zip ibl_bench_prefilter ibl_microbench ibl_bench_render ibl_bench_stability
 csv=docs/prefilter_bench.csv
 if [ -e "$csv" ] && [ $force -eq 0 ]; then
   echo "$csv exists: charting it (use --force to measure again)"
@@ -53,3 +61,20 @@ if [ ! -e docs/cycles_bench.csv ] || [ ! -e docs/povray_bench.csv ] || [ $force 
       "$maps"/sunrise.exr "$maps"/studio.exr --counts 100 400 1600
 fi
 /usr/bin/python3 scripts/chart_references.py docs/cycles_bench.csv docs/povray_bench.csv docs/reference_chart.png
+if [ ! -e docs/process_bench.csv ] || [ $force -eq 1 ]; then
+  /usr/bin/python3 scripts/process_bench.py --ibl build/cli/ibl --out docs/process_bench.csv \
+      --chart docs/process_chart.png
+fi
+if [ ! -e docs/interpolation_bench.csv ] || [ $force -eq 1 ]; then
+  /usr/bin/python3 scripts/interpolation_bench.py --ibl build/cli/ibl "$maps"/sunrise.exr \
+      --out docs/interpolation_bench.csv
+fi
+if [ ! -e docs/addon_prefilter_bench.json ] || [ $force -eq 1 ]; then
+  cache="${IBL_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/prefiltered-ibl}"
+  version=$(awk '$2 == "pypi" {v = $1} END {print v}' scripts/blender-versions.txt)
+  home=$(mktemp -d)
+  BLENDER_USER_CONFIG="$home/config" BLENDER_USER_SCRIPTS="$home/scripts" BLENDER_USER_EXTENSIONS="$home/extensions" \
+    "$cache/bpy-$version/bin/python" tests/addon/bpy_run.py - scripts/addon_prefilter_bench.py -- \
+      build/prefiltered_ibl.zip "$maps"/sunrise.exr docs/addon_prefilter_bench.json 3
+  rm -rf "$home"
+fi
