@@ -1,7 +1,7 @@
 # ibl_core: the library. No Blender, no printing, no exit: errors are thrown as ibl::Error
 # and caught at the C ABI and in the CLI. The layers (core/README.md), bottom up; a folder
 # uses only the folders listed before it.
-set(IBL_CORE_BASE      base/error.cpp base/progress.cpp)
+set(IBL_CORE_BASE      base/error.cpp base/memory_budget.cpp base/progress.cpp)
 set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.cpp sphere/frame.cpp
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
                        sphere/stats.cpp)

@@ -23,7 +23,7 @@ Loading
 
 Library (attributes version: str, version_number: int (major<<16|minor<<8|patch), path: str)
     load_map(path, replace_nonfinite=True, max_pixels=0, convention="blender") -> EnvMap
-        max_pixels 0 means the library's default budget (16384 x 8192).
+        max_pixels 0 means the library's default budget (what the available memory holds).
     make_sky(width=1024) -> EnvMap                  the built-in sky (sky.h)
     map_from_pixels(width, height, rgb, convention="blender") -> EnvMap
         rgb: any sequence or buffer of width*height*3 floats, rows top-first.

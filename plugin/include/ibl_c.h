@@ -144,7 +144,8 @@ typedef enum ibl_convention {
 
 typedef struct ibl_load_settings {
   int replace_nonfinite; /* nonzero: NaN/Inf pixels become 0 (counted) instead of an error */
-  int64_t max_pixels;    /* refuse larger images before allocating (default 16384 x 8192) */
+  int64_t max_pixels;    /* refuse larger images before allocating (default: what the memory
+                            available at ibl_load_settings_init() holds at 20 bytes a pixel) */
   int convention;        /* ibl_convention of the file (default IBL_CONVENTION_BLENDER) */
 } ibl_load_settings;
 IBL_C_API void ibl_load_settings_init(ibl_load_settings* settings);

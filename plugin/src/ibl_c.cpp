@@ -28,6 +28,7 @@
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
+#include "ibl/memory_budget.h"
 #include "ibl/occlusion.h"
 #include "ibl/prefilter.h"
 #include "ibl/prefilter_set.h"
@@ -646,7 +647,10 @@ const char* ibl_status_name(int status) {
 
 void ibl_load_settings_init(ibl_load_settings* settings) {
   if (settings == nullptr) return;
-  const ibl::LoadOptions d;
+  ibl::LoadOptions d;
+  // The pixel budget follows the memory there is (ibl/memory_budget.h, issue 16), as the
+  // command-line tool's does: Blender is not killed for a map it cannot hold.
+  d.max_pixels = ibl::memory_pixel_budget(ibl::available_memory_bytes());
   load_fields(*settings, d, CoreToC{});
 }
 

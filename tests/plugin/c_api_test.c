@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
 
   /* Settings defaults. */
   ibl_load_settings_init(&load);
-  CHECK(load.replace_nonfinite == 0 && load.max_pixels == (int64_t)16384 * 8192);
+  /* the pixel budget follows the available memory at 20 bytes a pixel, within [2^20, 2^32] */
+  CHECK(load.replace_nonfinite == 0 && load.max_pixels >= ((int64_t)1 << 20) && load.max_pixels <= ((int64_t)1 << 32));
   ibl_save_settings_init(&save);
   CHECK(save.overwrite == 0 && save.half == 0);
   ibl_sun_settings_init(&sun_settings);

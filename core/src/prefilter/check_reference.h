@@ -8,9 +8,9 @@
 // wherever the map is smooth, so a texel block the lobe cannot resolve (a 2^k x 2^k block of
 // at most 1/24 of the lobe's radius) sums like its solid-angle-weighted mean: the
 // spot-free pyramid's level k (pyramid.h). The bright spots, where the map is not smooth,
-// stay exact: every spot at its own texel, or (where the lobe is wide) merged into points
-// of at most 1/16 of its radius (spots.h, lobe_points). The two parts are normalised by the
-// level's discrete kernel weight, which is the full map's to 1e-4 for lobes this wide.
+// stay exact: every spot at its own texel centre, as the full sum has it. The two parts are
+// normalised by the level's discrete kernel weight, which is the full map's to 1e-4 for
+// lobes this wide.
 //
 // What it leaves out is measured, not modelled: the check sums the full source too at a few
 // probes (the worst errors and the brightest references) and adds the largest difference

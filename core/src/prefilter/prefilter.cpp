@@ -220,7 +220,9 @@ int pyramid_level(Shared& shared, const Lobe& lobe) {
 double sum_work(Shared& shared, const Lobe& lobe, Method method, int width) {
   if (lobe.kind == Lobe::Kind::kMirror) return 0.0;
   const int height = std::max(1, width / 2);
-  if (method == Method::kExact) return exact_work_estimate(shared.map, lobe, width, height, shared.settings.neglect);
+  // The estimate's support comes from the source's peak: read in the source state (the
+  // spot-free map's lower peak gave a narrower cone and an estimate 30% low).
+  if (method == Method::kExact) return exact_work_estimate(as_source(shared), lobe, width, height, shared.settings.neglect);
   if (method == Method::kPyramid) {
     const EnvMap& level = residual_level(shared, pyramid_level(shared, lobe));
     return exact_work_estimate(level, lobe, width, height, shared.settings.neglect);
@@ -575,7 +577,7 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   rep.peak = peak;
   rep.probes = static_cast<int>(all.size());
   // The mean is over the placed probes only: the climbed ones are not a sample of the sphere.
-  rep.measured_mean = peak > 0 ? sum / static_cast<double>(placed) / peak : 0.0;
+  rep.measured_mean = peak > 0 ? (sum / static_cast<double>(placed) + reference_error) / peak : 0.0;
   rep.measured_max = peak > 0 ? worst / peak : 0.0;
   rep.verified = true;
   rep.verify_seconds = since(t0);
@@ -677,22 +679,38 @@ std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lo
     };
     int width = settings.width > 0 ? settings.width
                                    : choose_width(shared, lobe, settings.tolerance, auto_max_width);
-    // A lobe narrower than a few source texels is smooth on its own scale, and its read-back
-    // error falls with the output's texels whatever the source holds (issue 18). Where the
-    // model predicts more than the tolerance at twice the source's width, auto goes on by the
-    // model, as the check's refinement below would by measurement: n = 4096 on sunrise.exr
-    // predicted 0.95% at 2048 wide (measured 0.87%) and 0.24% at 4096 (measured 0.22%); without
-    // the check the map stayed at 2048, over the tolerance, and with it the 2048 map was made,
-    // checked and thrown away.
-    if (settings.width == 0 && width == auto_max_width && auto_max_width < max_width &&
-        lobe.kind != Lobe::Kind::kMirror &&
-        predicted_readback_error(ensure_model(shared), lobe, width, -1.0) > settings.tolerance) {
-      width = choose_width(shared, lobe, settings.tolerance, max_width);
-    }
     Method method = settings.method;
     std::string reason;
     if (method == Method::kAuto) {
       method = choose_method(shared, lobe, width, &reason);
+    }
+    // A lobe narrower than a few source texels is smooth on its own scale, and its read-back
+    // error falls with the output's texels whatever the source holds (issue 18). Where the
+    // model predicts more than the tolerance at twice the source's width, auto goes on by the
+    // model, as the check's refinement below would by measurement, within the work limit:
+    // n = 4096 on sunrise.exr predicted 0.95% at 2048 wide (measured 0.87%) and 0.24% at 4096
+    // (measured 0.22%); without the check the map stayed at 2048, over the tolerance, and with
+    // it the 2048 map was made, checked and thrown away.
+    if (settings.method == Method::kAuto && settings.width == 0 && width == auto_max_width &&
+        auto_max_width < max_width && lobe.kind != Lobe::Kind::kMirror) {
+      const double at_cap = predicted_readback_error(ensure_model(shared), lobe, width, -1.0);
+      if (at_cap > settings.tolerance) {
+        const int wider = choose_width(shared, lobe, settings.tolerance, max_width);
+        std::string wider_reason;
+        const Method wider_method = choose_method(shared, lobe, wider, &wider_reason);
+        const double wider_work = sum_work(shared, lobe, wider_method, wider);
+        char buf[240];
+        if (shared.work + wider_work <= settings.max_work) {
+          std::snprintf(buf, sizeof buf, "; past twice the source's width, as the model predicts %.3g at %d", at_cap, width);
+          width = wider;
+          method = wider_method;
+          reason = wider_reason + buf;
+        } else {
+          std::snprintf(buf, sizeof buf, "; width %d not tried: its sum needs about %.3g multiply-adds, over what is left of the limit of %.3g",
+                        wider, wider_work, settings.max_work);
+          reason += buf;
+        }
+      }
     }
     // the check's share of this lobe: the last 30%
     const ProgressFn check = [&](double f) {

@@ -167,10 +167,6 @@ SpotGeometry spot_geometry(const Spot& s, int w, int h, Convention c) {
 
 }  // namespace
 
-std::vector<PointSpot> lobe_points(const std::vector<Spot>& spots, int sw, int sh, Convention c, const Lobe& lobe) {
-  return point_spots(spots, sw, sh, c, cluster_rows(lobe, sh));
-}
-
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
                double fraction, const std::function<bool()>& keep_going) {
   if (spots.empty()) return;

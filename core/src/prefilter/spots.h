@@ -50,18 +50,12 @@ void to_source(EnvMap& map, const std::vector<Spot>& spots);
 
 // A spot, or a cluster of spots, as a point: its direction (polar angle and world azimuth,
 // convention.h) and its power (excess radiance x solid angle, summed over the cluster).
+// add_spots merges the spots of a lobe that spans two source texels or more into points of
+// at most 1/16 of its radius; the check's coarser reference keeps one per spot.
 struct PointSpot {
   double cos_t, sin_t, phi;
   Rgb power;
 };
-
-// The spots as the points add_spots sums for a lobe that spans two source texels or more
-// (subsamples_for == 1): spots in one cell of a grid whose cells are at most 1/16 of the
-// lobe's radius merge into one point at their power-weighted mean direction (the kernel's
-// first-order Taylor term cancels; the second-order error is about (1/16)^2 / 12 = 0.03% of
-// the cluster's part); on a grid finer than the source's, every spot is its own point.
-std::vector<PointSpot> lobe_points(const std::vector<Spot>& spots, int source_width, int source_height,
-                                   Convention convention, const Lobe& lobe);
 
 // The prefilter's number of spots (PrefilterSettings::max_spots = -1): one in 256 of the
 // map's texels, the same share of the sphere at every size.

@@ -247,6 +247,33 @@ TEST(Prefilter, WorkLimitHoldsForTheWholeCall) {
   }
 }
 
+// The work estimate reads the source, whatever state the shared map is in (stop 26's review:
+// with an automatic width the error model leaves the map spot-free, whose lower peak gave a
+// narrower support and estimates about 30% low, so a chain over the limit ran).
+TEST(Prefilter, WorkLimitCountsTheSourceAfterTheSpotSplit) {
+  EnvMap map = make_sky(256, 128);
+  for (int y = 30; y < 33; ++y)
+    for (int x = 60; x < 63; ++x) map.set(x, y, Rgb(2e4f, 1.8e4f, 1.5e4f));
+  PrefilterSettings s;
+  s.method = Method::kExact;
+  s.verify = false;
+  const std::vector<Lobe> chain{Lobe::phong(64), Lobe::phong(80)};
+  const std::vector<PrefilteredMap> free_run = prefilter(map, chain, s);
+  double e[2];
+  for (int i = 0; i < 2; ++i) {
+    const AccuracyReport& r = free_run[static_cast<std::size_t>(i)].report;
+    e[i] = exact_work_estimate(map, chain[static_cast<std::size_t>(i)], r.width, r.height, s.neglect);
+  }
+  s.max_work = e[0] + 0.9 * e[1];
+  try {
+    prefilter(map, chain, s);
+    FAIL() << "the chain ran over the limit";
+  } catch (const Error& err) {
+    EXPECT_EQ(err.code(), ErrorCode::kTooLarge);
+    EXPECT_NE(std::string(err.what()).find("phong_80"), std::string::npos) << err.what();
+  }
+}
+
 TEST(Prefilter, CancelThrowsCancelled) {
   const EnvMap sky = make_sky(128, 64);
   int calls = 0;
