@@ -1,5 +1,7 @@
 #include "ibl/prefilter_set.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -246,9 +248,16 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
   SaveOptions save;
   save.overwrite = options.overwrite;
   save.pixel_type = options.pixel_type;
+  std::vector<std::pair<std::size_t, AtomicFile*>> members;
   for (std::size_t i = 0; i < maps.size(); ++i) {
-    if (!write[i]) continue;
-    AtomicFile& file = set.add(files[i]);
+    if (write[i]) members.emplace_back(i, &set.add(files[i]));
+  }
+  // The files are independent (each its own temporary, writer and proxy), so they are
+  // compressed and hashed in parallel: PIZ's Huffman coding is one thread a file, and the two
+  // largest maps of a chain took most of the writing one after the other.
+  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t k) {
+    const std::size_t i = members[k].first;
+    AtomicFile& file = *members[k].second;
     // The callers have rounded the maps to stored_mantissa_bits() (write_prefilter_set,
     // prefilter_into_folder), so what is recorded here is what the file holds.
     write_envmap(file, maps[i].map, save);
@@ -258,7 +267,7 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
     records[i].bytes = static_cast<std::int64_t>(fs::file_size(file.temporary_path(), ec));
     if (ec) file.fail("cannot read back the written size (" + ec.message() + ")");
     records[i].hash = file_content_hash(file.temporary_path());
-  }
+  });
   const std::string text = prefilter_manifest_text(maps, files, source, convention, options, records);
   const std::string manifest_path = prefilter_manifest_path(dir);
   const bool replace = options.overwrite || replace_manifest;
