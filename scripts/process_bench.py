@@ -172,7 +172,7 @@ def main():
         for kind, name, path, w, verify in jobs:
             if path is None:
                 path = large_map(w, a.large_dir)
-            runs = a.runs if w <= 4096 else 1
+            runs = a.runs if w <= 4096 else min(a.runs, 2)  # the large runs take seconds to minutes
             r = measure(a.ibl, path, verify, runs, scratch)
             row = {"set": kind, "map": name, "width": w, "height": w // 2, "texels": w * (w // 2),
                    "verify": verify, "runs": runs, **r}
