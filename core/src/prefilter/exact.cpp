@@ -20,6 +20,8 @@ namespace {
 using detail::cone_half_width;
 using detail::subsamples_for;
 using detail::texel_weight;
+using detail::ColumnRun;
+using detail::column_run;
 
 void check_lobe_and_map(const EnvMap& src, const Lobe& lobe) {
   if (src.empty()) throw Error(ErrorCode::kInvalidArgument, "exact convolution of an empty map");
@@ -70,14 +72,9 @@ double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r
     if (half < 0.0) continue;
     const double omega = texel_solid_angle(w, h, y);
     // Columns whose centre lies within half + half a texel of the axis' column.
-    const double centre = s_r * w - 0.5;
-    const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / dphi + 0.5)));
-    const int x0 = static_cast<int>(std::floor(centre)) - reach;
-    const int count = std::min(w, 2 * reach + 2);
+    const ColumnRun run = column_run(s_r, half, w);
     double row_weight = 0;
-    for (int i = 0; i < count; ++i) {
-      int x = (x0 + i) % w;
-      if (x < 0) x += w;
+    for (int i = 0, x = run.first; i < run.count; ++i, x = x + 1 == w ? 0 : x + 1) {
       const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
       const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega);
       if (k <= 0.0) continue;
@@ -163,7 +160,6 @@ ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe&
   const double s_r = direction_to_image(src.convention(), r).x;
   const double phi_r = std::atan2(r.y, r.x);
   const double cpr = std::cos(phi_r), spr = std::sin(phi_r);
-  const double dphi = kTwoPi / w;
   const bool diffuse = lobe.kind == Lobe::Kind::kDiffuse;
   thread_local std::vector<double> tk, lum;
   tk.resize(static_cast<std::size_t>(w) + 2);
@@ -177,11 +173,8 @@ ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe&
     if (half < 0.0) continue;
     const double a = cos_s * cos_r, b = sin_s * sin_r;
     const double bc = b * cpr, bs = b * spr;
-    const double centre = s_r * w - 0.5;
-    const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / dphi + 0.5)));
-    int x0 = (static_cast<int>(std::floor(centre)) - reach) % w;
-    if (x0 < 0) x0 += w;
-    const int count = std::min(w, 2 * reach + 2);
+    const ColumnRun run = column_run(s_r, half, w);
+    const int x0 = run.first, count = run.count;
     const float* row = table.lum_.empty() ? nullptr : table.lum_.data() + static_cast<std::size_t>(y) * w;
     const double* cc = table.col_cos_.data();
     const double* ss = table.col_sin_.data();

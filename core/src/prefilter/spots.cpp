@@ -176,7 +176,6 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
   const int wo = out.width(), ho = out.height();
   const int m = std::max(1, detail::subsamples_for(lobe, sh));
   const bool blender = out.convention() == Convention::kBlender;
-  const double dphi_o = kTwoPi / wo;
   const double omc = lobe.support_one_minus_cos(fraction);
   const double support = std::acos(std::clamp(1.0 - omc, -1.0, 1.0));
   constexpr int kBand = 32;
@@ -190,6 +189,11 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       tbb::parallel_for(y0, std::min(ho, y0 + kBand), row);
     }
   };
+  // The image position of a spot's azimuth, in [0, 1).
+  auto spot_column = [&](double phi) {
+    double s = blender ? 0.5 - phi / kTwoPi : phi / kTwoPi;
+    return s - std::floor(s);
+  };
   // The output columns of row (cos_o, sin_o) within the cone of cos t_c around a spot at
   // (cos_t, sin_t, phi): calls f(x, phi_o) for each.
   auto for_columns = [&](double cos_o, double sin_o, double cos_t, double sin_t, double phi,
@@ -197,15 +201,8 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
     const double half = detail::cone_half_width(cos_o, sin_o, cos_t, sin_t, t_c);
     if (half < 0.0) return;
     // Output column whose azimuth is the spot's, then the columns within `half` of it.
-    double s_spot = blender ? 0.5 - phi / kTwoPi : phi / kTwoPi;
-    s_spot -= std::floor(s_spot);
-    const double centre = s_spot * wo - 0.5;
-    const int reach = std::min(wo / 2 + 1, static_cast<int>(std::ceil(half / dphi_o + 0.5)));
-    const int x0 = static_cast<int>(std::floor(centre)) - reach;
-    const int count = std::min(wo, 2 * reach + 2);
-    for (int i = 0; i < count; ++i) {
-      int x = (x0 + i) % wo;
-      if (x < 0) x += wo;
+    const detail::ColumnRun run = detail::column_run(spot_column(phi), half, wo);
+    for (int i = 0, x = run.first; i < run.count; ++i, x = x + 1 == wo ? 0 : x + 1) {
       f(x, detail::column_azimuth(blender, (x + 0.5) / wo));
     }
   };
@@ -257,13 +254,8 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
         // The columns for_columns visits, as at most two contiguous runs, [x0, wo) and
         // [0, rest), so the kernel's argument is one pass over the column tables and the
         // phase a counter (no division per column).
-        double s_spot = blender ? 0.5 - p.phi / kTwoPi : p.phi / kTwoPi;
-        s_spot -= std::floor(s_spot);
-        const double centre = s_spot * wo - 0.5;
-        const int reach = std::min(wo / 2 + 1, static_cast<int>(std::ceil(half / dphi_o + 0.5)));
-        int x0 = (static_cast<int>(std::floor(centre)) - reach) % wo;
-        if (x0 < 0) x0 += wo;
-        const int count = std::min(wo, 2 * reach + 2);
+        const detail::ColumnRun run = detail::column_run(spot_column(p.phi), half, wo);
+        const int x0 = run.first, count = run.count;
         ks.resize(static_cast<std::size_t>(count));
         for (int i = 0, x = x0; i < count; ++i, x = x + 1 == wo ? 0 : x + 1) {
           ks[static_cast<std::size_t>(i)] =

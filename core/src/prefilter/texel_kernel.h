@@ -24,6 +24,21 @@ inline double cone_half_width(double cos_s, double sin_s, double cos_r, double s
   return std::acos(std::min(1.0, c));
 }
 
+// The columns of a w-wide row whose centres lie within `half` (radians of azimuth, from
+// cone_half_width) plus half a texel of the image position s in [0, 1): `count` columns from
+// `first` (in [0, w)), wrapping at w. One rule for the exact sums, the check's sums and the
+// spot sums, so they visit the same texels.
+struct ColumnRun {
+  int first, count;
+};
+inline ColumnRun column_run(double s, double half, int w) {
+  const double centre = s * w - 0.5;
+  const int reach = std::min(w / 2 + 1, static_cast<int>(std::ceil(half / (kTwoPi / w) + 0.5)));
+  int first = (static_cast<int>(std::floor(centre)) - reach) % w;
+  if (first < 0) first += w;
+  return {first, std::min(w, 2 * reach + 2)};
+}
+
 // Sub-samples per texel side for a lobe on a grid of `height` rows: 1 (texel centres) when
 // the lobe's radius spans four texels or more; up to 16 for narrower lobes, so sub-samples
 // are at most a quarter of the lobe's radius apart (the map is piecewise constant over its texels, and centre
