@@ -86,8 +86,13 @@ def is_cancel(e):
 
 
 def running_job():
-    job = _running["job"]
-    return job if job is not None and not job.done else None
+    """The job of the long operator in progress, or None.
+
+    A job counts as running until its operator has stored the results in the main thread
+    (`_cleanup`), not only until the worker thread ends: in between, the scene does not hold
+    the results yet, so no other operator may start and a caller waiting on this sees the
+    finished scene (the UI check once read the lamp in that gap)."""
+    return _running["job"]
 
 
 def _world(context):
@@ -208,6 +213,14 @@ class _JobOperator:
         for area in context.screen.areas if context.screen else ():
             if area.type == "PROPERTIES":
                 area.tag_redraw()
+
+    def cancel(self, context):
+        # Blender calls this when it drops the modal handler without a last modal() call
+        # (a file loaded or the window closed mid-job): stop the worker and release the
+        # running slot, or no operator could start again until Blender restarts.
+        if self._job is not None:
+            self._job.cancel()
+        self._cleanup(context)
 
     def modal(self, context, event):
         if event.type == "ESC" and event.value == "PRESS":

@@ -187,6 +187,27 @@ def step():
         check("panel reports the cancel", "cancelled" in s_.last_message, detail=s_.last_message)
         s_.tolerance = 0.005
         s_.extra_roughness = "0.5"
+        bpy.ops.wm.save_mainfile()
+        # a file opened mid-job drops the modal handler without a last modal() call: the
+        # operator's cancel() must stop the worker and free the slot, or every button stays
+        # greyed out until Blender restarts
+        s_.tolerance = 0.0002
+        s_.extra_roughness = "0.13, 0.21"
+        with override():
+            res = bpy.ops.prefiltered_ibl.prefilter("INVOKE_DEFAULT")
+        state["job"] = operators.running_job()
+        check("a second Prefilter runs modal", res == {"RUNNING_MODAL"} and state["job"] is not None,
+              value=sorted(res))
+        state["step"] = "reload"
+        return 0.3
+    if s == "reload":
+        job = state["job"]
+        bpy.ops.wm.open_mainfile(filepath=bpy.data.filepath)
+        check("opening a file mid-job frees the running slot", operators.running_job() is None,
+              detail="job done %s" % job.done)
+        check("the dropped job is cancelled", job.cancelled or job.done)
+        ok = job.wait(60)
+        check("the dropped job's worker ends", ok)
         state["step"] = "shot"
         return 0.5
     if s == "shot":
@@ -286,4 +307,4 @@ def width_checks():
           value=round(worst[0], 3), detail="widest %r; %s" % (worst[1], "; ".join(too_wide)[:400]))
 
 
-bpy.app.timers.register(tick, first_interval=1.0)
+bpy.app.timers.register(tick, first_interval=1.0, persistent=True)
