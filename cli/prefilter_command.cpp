@@ -35,6 +35,7 @@ struct PrefilterArgs {
   std::string output;
   std::string exponents = default_exponent_list();
   std::string method = "auto";
+  std::string reader = "bilinear";
   bool force = false;
   bool reuse = false;
   bool no_verify = false;
@@ -72,6 +73,7 @@ void run_prefilter(PrefilterArgs& a) {
   MapSourceOptions opt = a.map;
   opt.load.convention = ibl::parse_convention(a.convention);
   a.settings.method = ibl::parse_method(a.method);
+  a.settings.reader = ibl::parse_reader(a.reader);
   a.settings.verify = !a.no_verify;
   a.settings.max_pixels = opt.load.max_pixels;  // the same budget for the maps it writes
   const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
@@ -138,6 +140,12 @@ void add_prefilter_command(CLI::App& app) {
   cmd->add_option("--exponents", args->exponents, "Phong exponents (and 'mirror'), comma separated")
       ->default_val(args->exponents);
   cmd->add_option("--method", args->method, "auto, exact, pyramid, sh or sampled")->default_val("auto");
+  cmd->add_option("--reader", args->reader,
+                  "How the maps will be read: bilinear (samples; POV-Ray, the tracer, Blender's Environment "
+                  "Texture), or cubic (B-spline coefficients with the rows across the poles, for Blender's "
+                  "Image Texture 'Cubic': the same error at 4-64x fewer texels)")
+      ->default_val("bilinear")
+      ->check(CLI::IsMember({"bilinear", "cubic"}));
   cmd->add_option("--tolerance", args->settings.tolerance, "Largest error as a fraction of the peak")
       ->default_val(0.005)
       ->check(CLI::Range(1e-6, 1.0));

@@ -10,6 +10,7 @@
 #include "ibl/limits.h"
 #include "ibl/envmap.h"
 #include "ibl/lobe.h"
+#include "ibl/map_reader.h"
 #include "ibl/progress.h"
 
 namespace ibl {
@@ -27,9 +28,13 @@ Method parse_method(const std::string& name);  // throws Error(kInvalidArgument)
 
 struct PrefilterSettings {
   Method method = Method::kAuto;
-  // Target of the largest error, read back by bilinear lookup, relative to the peak of the
+  // Target of the largest error, read back by `reader`, relative to the peak of the
   // filtered map. Sets output sizes (and, for auto, the method's own parameters).
   double tolerance = 0.005;
+  // How the maps will be read (map_reader.h): the check measures through it, the error
+  // model predicts for it and auto's widths follow it. Cubic needs an even width; the
+  // mirror, the source itself, is always bilinear.
+  Reader reader = Reader::kBilinear;
   int width = 0;             // output width (height = width / 2); 0 = chosen from tolerance
   int max_width = 4096;      // never larger than this when chosen automatically
   std::int64_t max_pixels = kDefaultMaxPixels;  // refuse a larger output map (limits.h)
@@ -91,6 +96,7 @@ struct AccuracyReport {
   // when the climb from it found the worst, and its direction.
   std::string worst_site;
   Vec3 worst_direction{0, 0, 0};
+  Reader reader = Reader::kBilinear;  // what the errors above were measured through
   double seconds = 0;           // time to make the map (without the check)
   double verify_seconds = 0;
   // The means of the map's first and last rows: EnvMap::lookup() blends toward them between

@@ -18,7 +18,8 @@
 // manifest.json (the format `ibl prefilter` has always written):
 //   source: {path, hash_fnv1a64, width, height}; convention; units; lobes (their formulas);
 //   tolerance; method_requested; maps: [{file, lobe, kind, exponent (phong only), width,
-//   height, method, detail, reason?, source_width, spots?, samples?, sh_bands?,
+//   height, reader ("bilinear" | "cubic"; cubic files are width x file_height, the spline's
+//   coefficients with rows_across_each_pole rows above and below, bspline_map.h), method, detail, reason?, source_width, spots?, samples?, sh_bands?,
 //   peak_luminance, expected_max_error, measured? {probes, mean_error, max_error, seconds,
 //   worst_at?, worst_direction?}, first_row_mean? [r,g,b], last_row_mean? [r,g,b] (the
 //   values EnvMap::lookup() blends toward at the poles), file_bytes?, file_hash_fnv1a64?,
@@ -132,6 +133,7 @@ struct ManifestMap {
   bool has_row_means = false;  // first_row_mean and last_row_mean, when written
   Rgb first_row_mean{0, 0, 0};
   Rgb last_row_mean{0, 0, 0};
+  Reader reader = Reader::kBilinear;  // "reader" (sets written before it: bilinear)
   // file_bytes and file_hash_fnv1a64: the map file as written (file_content_hash()), so a
   // file replaced or changed since is never handed out as this lobe's map. -1 and empty in
   // sets written before they were recorded (then only the file's presence is checked).
@@ -167,8 +169,9 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir);
 // means nothing can be reused (all false), never an error: the caller then makes the maps.
 // The settings a map was made with (tolerance, method) are in read_prefilter_manifest() for
 // callers that also want them to match.
+// Only maps made for `reader` count (a cubic map's file holds its spline's coefficients).
 std::vector<bool> reusable_maps(const std::string& dir, const std::string& source_hash,
-                                const std::vector<Lobe>& lobes);
+                                const std::vector<Lobe>& lobes, Reader reader = Reader::kBilinear);
 
 // "Prefilter this map into this folder, reusing what is already there and valid": the one
 // implementation behind `ibl prefilter`, `ibl render --maps`, the C ABI's
@@ -193,7 +196,8 @@ struct PrefilterFolderResult {
   std::vector<PrefilteredMap> maps;  // one per lobe, in the order asked; a reused map's report
                                      // is the manifest's, its pixels empty unless read_reused;
                                      // a made float map holds the values its file holds
-                                     // (rounded to stored_mantissa_bits())
+                                     // (rounded to stored_mantissa_bits()); a cubic map
+                                     // holds its samples, its file their coefficients
   std::vector<std::string> paths;    // the map files, in the same order
   std::vector<bool> reused;          // per lobe
   std::size_t made_count() const;

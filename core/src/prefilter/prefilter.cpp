@@ -193,7 +193,7 @@ void ensure_projection(Shared& s, int bands, const ProgressFn& progress) {
 const ReadbackModel& ensure_model(Shared& s) {
   if (s.model) return *s.model;
   const EnvMap& residual = as_residual(s);  // makes s.split: before *s.split is read
-  s.model = std::make_unique<ReadbackModel>(make_readback_model(residual, *s.split));
+  s.model = std::make_unique<ReadbackModel>(make_readback_model(residual, *s.split, s.settings.reader));
   return *s.model;
 }
 
@@ -298,6 +298,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
   rep.method = method;
   rep.width = width;
   rep.height = std::max(1, width / 2);
+  rep.reader = st.reader;
   const auto t0 = Clock::now();
   double sampled_std_error = 0;
   // The bright spots are added after the method's own progress reached 1: asked again at 1,
@@ -312,6 +313,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
     rep.height = src.height();
     rep.source_width = src.width();
     rep.detail = "the source map itself";
+    rep.reader = Reader::kBilinear;  // read as the world itself is
     // The peak the report promises for every map (found by fuzzing the C ABI: it was 0).
     rep.peak = peak_luminance(result.map);
     rep.seconds = since(t0);
@@ -412,7 +414,8 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
 
 // The pattern search of verify(): appends every direction it evaluates (with its start's
 // site) to dirs/sites/err/ref.
-void refine_worst(const std::function<double(const Vec3&)>& reference, const PrefilteredMap& pm, std::vector<Vec3>& dirs,
+void refine_worst(const std::function<double(const Vec3&)>& reference, const PrefilteredMap& pm,
+                  const MapReader& read, std::vector<Vec3>& dirs,
                   std::vector<ProbeSite>& sites, std::vector<double>& err, std::vector<double>& ref,
                   const ProgressFn& progress) {
   constexpr int kStarts = 8, kRounds = 6;
@@ -439,7 +442,7 @@ void refine_worst(const std::function<double(const Vec3&)>& reference, const Pre
     std::vector<double> e(next.size()), r(next.size());
     tbb::parallel_for(std::size_t(0), next.size(), [&](std::size_t i) {
       r[i] = reference(next[i]);
-      e[i] = std::fabs(luminance(pm.map.lookup(next[i])) - r[i]);
+      e[i] = std::fabs(luminance(read.lookup(next[i])) - r[i]);
     });
     for (std::size_t c = 0; c < climbers.size(); ++c) {
       std::size_t best = next.size();
@@ -473,6 +476,8 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   ProbeSet probes = accuracy_probes(source, pm.map, pm.lobe, st.probes, st.seed);
   for (const Vec3& d : shared.hints) probes.add(d, ProbeSite::kTruncation);
   const std::vector<Vec3>& dirs = probes.dirs;
+  // The map as its reader reads it (for cubic, the coefficients solved once here).
+  const MapReader read(pm.map, rep.reader);
   std::vector<double> err(dirs.size());
   std::vector<double> ref_lum(dirs.size());
   // One table for every lobe's check (its luminances and trigonometry), of the source state.
@@ -505,7 +510,7 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
     const std::size_t end = std::min(dirs.size(), start + kChunk);
     tbb::parallel_for(start, end, [&](std::size_t i) {
       ref_lum[i] = reference(dirs[i]);
-      err[i] = std::fabs(luminance(pm.map.lookup(dirs[i])) - ref_lum[i]);
+      err[i] = std::fabs(luminance(read.lookup(dirs[i])) - ref_lum[i]);
     });
     if (progress && !progress(static_cast<double>(end) / static_cast<double>(dirs.size()))) {
       throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
@@ -522,7 +527,7 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
   // diffuse map the placed probes found 0.042% where dense probes found 0.068%.
   std::vector<Vec3> all = dirs;
   std::vector<ProbeSite> sites = probes.sites;
-  refine_worst(reference, pm, all, sites, err, ref_lum, progress);
+  refine_worst(reference, pm, read, all, sites, err, ref_lum, progress);
   // The coarser reference's own error: the full sum at the four worst probes and the four
   // brightest references (where a spot's merged points or a block's mean would show), its
   // largest difference added to every probe's error, and the exact error kept where known.
@@ -547,7 +552,7 @@ void verify(Shared& shared, PrefilteredMap& pm, const ProgressFn& progress) {
       const std::size_t i = exact_at[k];
       reference_error = std::max(reference_error, std::fabs(exact[k] - ref_lum[i]));
       ref_lum[i] = exact[k];
-      err[i] = std::fabs(luminance(pm.map.lookup(all[i])) - exact[k]);
+      err[i] = std::fabs(luminance(read.lookup(all[i])) - exact[k]);
     }
   }
   // The peak of the exact filtered map: the larger of the output's and the probes' peaks.
@@ -637,6 +642,14 @@ std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lo
                     std::to_string(settings.width) + "x" + std::to_string(settings.width / 2) +
                     " maps, over the limit of " + std::to_string(settings.max_pixels) +
                     " pixels (raise it with --max-pixels)");
+  }
+  if (settings.reader == Reader::kCubic && settings.width > 0 && (settings.width % 2 != 0 || settings.width < 4)) {
+    throw Error(ErrorCode::kInvalidArgument,
+                "prefilter: the cubic reader needs an even width of at least 4 (its spline runs round each "
+                "meridian circle, column x and x + width/2), got " + std::to_string(settings.width));
+  }
+  if (settings.reader != Reader::kBilinear && settings.reader != Reader::kCubic) {
+    throw Error(ErrorCode::kInvalidArgument, "prefilter: unknown reader");
   }
   if (settings.max_spots < -1) {
     throw Error(ErrorCode::kInvalidArgument, "prefilter: max_spots must be -1 (auto) or >= 0");

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ibl/bspline_map.h"
+
 #include "ibl/atomic_file.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
@@ -40,9 +42,11 @@ bool same_lobe(const Lobe& a, const Lobe& b) {
 
 // A manifest entry that can stand for `lobe`'s map in `dir`: the same lobe, its file there
 // under the name the writer gives it (so a hand-edited manifest cannot point elsewhere).
-bool entry_usable(const ManifestMap& mm, const std::string& dir, const Lobe& lobe) {
+// Its reader must be the one asked for: a cubic map's file holds spline coefficients, which a
+// bilinear reader would show as a sharpened map, and a bilinear map read by the spline blurs.
+bool entry_usable(const ManifestMap& mm, const std::string& dir, const Lobe& lobe, Reader reader) {
   std::error_code ec;
-  if (!same_lobe(mm.lobe, lobe) || !fs::is_regular_file(mm.path, ec) ||
+  if (!same_lobe(mm.lobe, lobe) || mm.reader != reader || !fs::is_regular_file(mm.path, ec) ||
       mm.file != fs::path(prefilter_map_path(dir, lobe)).filename().string()) {
     return false;
   }
@@ -79,6 +83,13 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file, const
   if (pm.lobe.kind == Lobe::Kind::kPhong) j["exponent"] = pm.lobe.exponent;
   j["width"] = r.width;
   j["height"] = r.height;
+  j["reader"] = reader_name(r.reader);
+  if (r.reader == Reader::kCubic) {
+    // The file is width x file_height: the coefficients, with this many rows across each
+    // pole above the first row and below the last (bspline_map.h).
+    j["file_height"] = r.height + 2 * BsplineMap::kPadRows;
+    j["rows_across_each_pole"] = BsplineMap::kPadRows;
+  }
   j["method"] = method_name(r.method);
   j["detail"] = r.detail;
   if (!r.reason.empty()) j["reason"] = r.reason;
@@ -227,8 +238,11 @@ std::string prefilter_manifest_text(const std::vector<PrefilteredMap>& maps,
 
 namespace {
 
-// Rounds a float map to what its file will hold (half is rounded by the writer itself).
+// Rounds a float map to what its file will hold (half is rounded by the writer itself). A
+// cubic map's file holds its coefficients, rounded when they are written (write_set): its
+// samples stay as made.
 void round_stored(PrefilteredMap& m, const PrefilterSetOptions& options) {
+  if (m.report.reader == Reader::kCubic) return;
   if (options.pixel_type == PixelType::kFloat) round_mantissa(m.map, stored_mantissa_bits(m.lobe, options));
 }
 
@@ -260,7 +274,13 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
     AtomicFile& file = *members[k].second;
     // The callers have rounded the maps to stored_mantissa_bits() (write_prefilter_set,
     // prefilter_into_folder), so what is recorded here is what the file holds.
-    write_envmap(file, maps[i].map, save);
+    if (maps[i].report.reader == Reader::kCubic) {
+      EnvMap coefficients = BsplineMap(maps[i].map).coefficients();
+      if (options.pixel_type == PixelType::kFloat) round_mantissa(coefficients, stored_mantissa_bits(maps[i].lobe, options));
+      write_envmap(file, coefficients, save);
+    } else {
+      write_envmap(file, maps[i].map, save);
+    }
     records[i].pixel_type = options.pixel_type == PixelType::kHalf ? "half" : "float";
     records[i].mantissa_bits = stored_mantissa_bits(maps[i].lobe, options);
     std::error_code ec;
@@ -346,7 +366,7 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
   for (std::size_t i = 0; i < lobes.size(); ++i) {
     out.maps[i].lobe = lobes[i];
     for (const ManifestMap& mm : old.maps) {
-      if (matched && entry_usable(mm, dir, lobes[i])) {
+      if (matched && entry_usable(mm, dir, lobes[i], settings.reader)) {
         out.reused[i] = true;
         out.maps[i].report = mm.report();
         reused_record[i] = {mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits};
@@ -367,11 +387,16 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
         const bool listed = matched && std::any_of(old.maps.begin(), old.maps.end(), [&](const ManifestMap& mm) {
           return mm.path == f;
         });
-        throw Error(ErrorCode::kFileExists,
-                    quoted(f) + (listed ? " differs from what " + quoted(prefilter_manifest_path(dir)) +
-                                              " records (changed since it was written)"
-                                        : std::string(" already exists")) +
-                        "; not replacing it");
+        const auto other = std::find_if(old.maps.begin(), old.maps.end(), [&](const ManifestMap& mm) {
+          return mm.path == f && mm.reader != settings.reader;
+        });
+        const std::string why =
+            matched && other != old.maps.end()
+                ? std::string(" was made for the ") + reader_name(other->reader) + " reader, not the " +
+                      reader_name(settings.reader) + " one asked for"
+                : listed ? " differs from what " + quoted(prefilter_manifest_path(dir)) + " records (changed since it was written)"
+                         : std::string(" already exists");
+        throw Error(ErrorCode::kFileExists, quoted(f) + why + "; not replacing it");
       }
     }
   }
@@ -402,7 +427,7 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
     }
     for (const ManifestMap& mm : old.maps) {
       const bool asked = std::any_of(lobes.begin(), lobes.end(), [&](const Lobe& l) { return same_lobe(l, mm.lobe); });
-      if (!matched || asked || !entry_usable(mm, dir, mm.lobe)) continue;
+      if (!matched || asked || !entry_usable(mm, dir, mm.lobe, mm.reader)) continue;
       listed.push_back({mm.lobe, EnvMap(), mm.report()});
       write.push_back(false);
       records.push_back({mm.file_bytes, mm.file_hash, mm.stored_pixel_type, mm.stored_mantissa_bits});
@@ -420,6 +445,14 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
       if (!out.reused[i]) continue;
       out.maps[i].map = load_envmap(out.paths[i]).map;
       const AccuracyReport& r = out.maps[i].report;
+      if (r.reader == Reader::kCubic) {
+        // the samples again, from the coefficients the file holds
+        try {
+          out.maps[i].map = BsplineMap::from_coefficients(std::move(out.maps[i].map)).samples();
+        } catch (const Error& e) {
+          throw Error(ErrorCode::kTruncated, "'" + out.paths[i] + "': " + e.what());
+        }
+      }
       if (out.maps[i].map.width() != r.width || out.maps[i].map.height() != r.height) {
         throw Error(ErrorCode::kTruncated,
                     ("'" + out.paths[i] + "'") + ": is " + std::to_string(out.maps[i].map.width()) + "x" +
@@ -454,6 +487,7 @@ AccuracyReport ManifestMap::report() const {
   r.verify_seconds = verify_seconds;
   r.worst_site = worst_site;
   r.worst_direction = worst_direction;
+  r.reader = reader;
   r.has_row_means = has_row_means;
   r.first_row_mean = first_row_mean;
   r.last_row_mean = last_row_mean;
@@ -546,6 +580,13 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
         corrupt(path, "'stored.mantissa_bits' is not 0 to 23");
       }
     }
+    // Sets written before the reader was recorded were all bilinear.
+    if (e.contains("reader")) {
+      if (!e["reader"].is_string()) corrupt(path, "a map's reader is not a string");
+      const std::string name = e["reader"].get<std::string>();
+      if (name != "bilinear" && name != "cubic") corrupt(path, "unknown reader '" + name + "'");
+      mm.reader = parse_reader(name);
+    }
     if (e.contains("first_row_mean") && e.contains("last_row_mean")) {
       mm.has_row_means = true;
       mm.first_row_mean = rgb_field(e, "first_row_mean", path);
@@ -557,7 +598,7 @@ PrefilterManifest read_prefilter_manifest(const std::string& dir) {
 }
 
 std::vector<bool> reusable_maps(const std::string& dir, const std::string& source_hash,
-                                const std::vector<Lobe>& lobes) {
+                                const std::vector<Lobe>& lobes, Reader reader) {
   std::vector<bool> out(lobes.size(), false);
   PrefilterManifest m;
   try {
@@ -568,7 +609,7 @@ std::vector<bool> reusable_maps(const std::string& dir, const std::string& sourc
   if (source_hash.empty() || m.source.hash != source_hash) return out;
   for (std::size_t i = 0; i < lobes.size(); ++i) {
     for (const ManifestMap& mm : m.maps) {
-      if (entry_usable(mm, dir, lobes[i])) {
+      if (entry_usable(mm, dir, lobes[i], reader)) {
         out[i] = true;
         break;
       }

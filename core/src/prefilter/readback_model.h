@@ -30,6 +30,7 @@
 #include "ibl/envmap.h"
 #include "ibl/equirect.h"
 #include "ibl/lobe.h"
+#include "ibl/map_reader.h"
 #include "ibl/types.h"
 #include "prefilter/spots.h"
 
@@ -46,29 +47,36 @@ std::vector<PointSource> spot_clusters(const std::vector<Spot>& spots, int sourc
                                        Convention c, double radius, int max_clusters);
 
 // A point's kernel around s, normalised to 1 at s, as a width x height map holds it at its
-// texel centres and lookup() reads it back (lookup_footprint). Not thread-safe (it caches the
-// pole rows' means).
+// texel centres and `reader` reads it back: bilinear by lookup()'s own rule
+// (lookup_footprint), cubic by the B-spline of the map's coefficients (bspline_map.h). Not
+// thread-safe (it caches the pole rows' means).
 class PointMap {
  public:
-  PointMap(const Lobe& lobe, Convention c, int width, int height, const Vec3& s);
+  PointMap(const Lobe& lobe, Convention c, int width, int height, const Vec3& s,
+           Reader reader = Reader::kBilinear);
   double exact(const Vec3& r) const { return shape(r.dot(s_)); }
-  double read(const Vec3& r);
+  double read(const Vec3& r);  // bilinear only
   double error(const Vec3& r) { return std::fabs(read(r) - exact(r)); }
+  // The largest error over `dirs`, read by the map's reader.
+  double max_error(const std::vector<Vec3>& dirs);
 
  private:
   double shape(double t) const;
   double texel(int x, int y) const;
   double row(const LookupFootprint& f, int y, bool pole);
+  double max_cubic_error(const std::vector<Vec3>& dirs) const;
   Lobe lobe_;
   Convention c_;
   int w_, h_;
   Vec3 s_;
   double k1_;
+  Reader reader_;
   double top_ = -1, bottom_ = -1;
 };
 
 // E(s) above, for a map of width x height (width / 2 rows) in convention c.
-double point_readback_error(const Lobe& lobe, Convention c, int width, int height, const Vec3& s);
+double point_readback_error(const Lobe& lobe, Convention c, int width, int height, const Vec3& s,
+                            Reader reader = Reader::kBilinear);
 
 // What the model needs of the source, computed once per prefilter call.
 struct ReadbackModel {
@@ -76,6 +84,7 @@ struct ReadbackModel {
   int source_width = 0, source_height = 0;
   Convention convention = Convention::kBlender;
   double residual_mean = 0;       // solid-angle mean luminance of the spot-free map
+  Reader reader = Reader::kBilinear;  // how the maps will be read
   // Per (exponent, width): each cluster's k(1) P and E(s) (predict_readback). Not
   // thread-safe: one prefilter call asks from its own thread.
   mutable std::map<std::pair<double, int>, std::vector<std::pair<double, double>>> cache;
@@ -83,7 +92,8 @@ struct ReadbackModel {
 
 // The model of a source and its spot split (the spots and the residual's mean): `residual`
 // is the spot-free map (split.residual, or the map after to_spot_free).
-ReadbackModel make_readback_model(const EnvMap& residual, const SpotSplit& split);
+ReadbackModel make_readback_model(const EnvMap& residual, const SpotSplit& split,
+                                  Reader reader = Reader::kBilinear);
 
 // The predicted largest read-back error of `lobe`'s map at `width`, relative to `peak`, the
 // map's peak luminance (<= 0: estimated as the brightest cluster's k(1) P + the residual's

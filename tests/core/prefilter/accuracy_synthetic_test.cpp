@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ibl/equirect.h"
+#include "ibl/map_reader.h"
 #include "ibl/prefilter.h"
 #include "sphere/frame.h"
 #include "sphere/rng.h"
@@ -160,6 +161,7 @@ struct Case {
   double elevation;
   double azimuth;  // < -360: on the seam
   std::vector<double> exponents;
+  Reader reader = Reader::kBilinear;
 };
 
 void check_case(const Case& c) {
@@ -169,15 +171,17 @@ void check_case(const Case& c) {
   std::vector<Lobe> lobes;
   for (double n : c.exponents) lobes.push_back(n == 1.0 ? Lobe::diffuse() : Lobe::phong(n));
   PrefilterSettings settings;  // the defaults: auto, 0.5%, the check on
+  settings.reader = c.reader;
   const std::vector<PrefilteredMap> maps = prefilter(src, lobes, settings);
   for (std::size_t k = 0; k < maps.size(); ++k) {
     const PrefilteredMap& pm = maps[k];
     const double n = c.exponents[k];
     const std::vector<Vec3> probes = dense_probes(pm.map, n, sun);
     std::vector<double> ref(probes.size()), err(probes.size());
+    const MapReader read(pm.map, c.reader);  // as the renderer will read the map
     tbb::parallel_for(std::size_t(0), probes.size(), [&](std::size_t i) {
       ref[i] = brute_force(g, n, probes[i]);
-      err[i] = std::fabs(luminance(pm.map.lookup(probes[i])) - ref[i]);
+      err[i] = std::fabs(luminance(read.lookup(probes[i])) - ref[i]);
     });
     double peak = 0;
     for (double r : ref) peak = std::max(peak, r);
@@ -185,8 +189,9 @@ void check_case(const Case& c) {
       for (int x = 0; x < pm.map.width(); ++x) peak = std::max(peak, luminance(pm.map.at(x, y)));
     const double real = *std::max_element(err.begin(), err.end()) / peak;
     const AccuracyReport& r = pm.report;
-    std::printf("[ measured ] %4d wide, sun at %4.1f deg%s: %-11s %-7s %4dx%-4d stated %.4f%% (at %s) model %.4f%% real %.4f%% (%zu probes)\n",
-                c.width, c.elevation, c.azimuth < -360 ? " on the seam" : "", pm.lobe.name().c_str(),
+    EXPECT_EQ(pm.report.reader, c.reader);
+    std::printf("[ measured ] %s, %4d wide, sun at %4.1f deg%s: %-11s %-7s %4dx%-4d stated %.4f%% (at %s) model %.4f%% real %.4f%% (%zu probes)\n",
+                reader_name(c.reader), c.width, c.elevation, c.azimuth < -360 ? " on the seam" : "", pm.lobe.name().c_str(),
                 method_name(r.method), r.width, r.height, 100 * r.measured_max, r.worst_site.c_str(),
                 100 * r.expected_error, 100 * real, probes.size());
     EXPECT_LE(real, settings.tolerance) << pm.lobe.name() << " on " << c.width << " wide, sun at " << c.elevation;
@@ -207,6 +212,12 @@ TEST(AccuracySynthetic, SunAt60DegreesOn2048) { check_case({2048, 60.0, 60.0, {1
 TEST(AccuracySynthetic, SunAt85Degrees) { check_case({1024, 85.0, 60.0, kChain}); }
 TEST(AccuracySynthetic, SunAt89DegreesOn512) { check_case({512, 89.0, 60.0, kChain}); }
 TEST(AccuracySynthetic, SunOnTheSeam) { check_case({1024, 10.0, -1000.0, kChain}); }
+// The cubic reader (bspline_map.h), read back here by the spline of the file's coefficients:
+// its smaller maps, its reach across the poles and the seam.
+TEST(AccuracySynthetic, CubicSunAt30Degrees) { check_case({1024, 30.0, 60.0, kChain, Reader::kCubic}); }
+TEST(AccuracySynthetic, CubicSunAt85Degrees) { check_case({1024, 85.0, 60.0, kChain, Reader::kCubic}); }
+TEST(AccuracySynthetic, CubicSunAt89DegreesOn512) { check_case({512, 89.0, 60.0, kChain, Reader::kCubic}); }
+TEST(AccuracySynthetic, CubicSunOnTheSeam) { check_case({1024, 10.0, -1000.0, kChain, Reader::kCubic}); }
 // 4096 wide is measured by bench/accuracy_audit.cpp, not here: its prefilter and brute-force
 // sums take over ten minutes on 2 cores.
 
