@@ -34,7 +34,9 @@ Library (attributes version: str, version_number: int (major<<16|minor<<8|patch)
         ring_texels, max_regions, min_share, max_half_angle (radians), as in sun.h.
     prefilter_to_files(envmap, lobes, out_dir, tolerance=0.005, overwrite=False,
                        progress=None, source_path=None, method="auto", width=0,
-                       half=False, verify=True, reuse=False) -> list[dict]
+                       half=False, verify=True, reuse=False, reader="bilinear") -> list[dict]
+        reader: "bilinear" (the files hold samples) or "cubic" (B-spline coefficients for
+        Blender's Image Texture "Cubic", width x (height + 4); manifest "reader").
         lobes: "diffuse", "mirror", a Phong exponent (int or float) or "phong_<n>".
         Writes <Lobe::name()>.exr per lobe and manifest.json exactly as `ibl prefilter`
         does (source hash of source_path when given, else of the map's own file, else of
@@ -94,8 +96,11 @@ __all__ = [
 EXPECTED_VERSION_MAJOR = 0
 # 0.x: minor versions change structs (0.2 added ibl_write_settings.reuse and
 # ibl_prefiltered_info.reused) and add functions this module binds (0.3:
-# ibl_envmap_from_pixels_checked), so it needs at least this minor.
-MINIMUM_VERSION_MINOR = 3
+# ibl_envmap_from_pixels_checked; 0.4: ibl_prefilter_settings.reader), so it needs at least
+# this minor.
+MINIMUM_VERSION_MINOR = 4
+# ibl_reader, by index: how the maps are read (0.4 added ibl_prefilter_settings.reader)
+READERS = ("bilinear", "cubic")
 NATIVE_LIBRARY_ERROR = -1
 
 # ibl_status values (ibl_c.h); 0 to 12 are the core's ibl::ErrorCode.
@@ -207,7 +212,8 @@ class _PrefilterSettings(ctypes.Structure):
     _fields_ = [("method", ctypes.c_int), ("tolerance", ctypes.c_double),
                 ("width", ctypes.c_int), ("max_width", ctypes.c_int),
                 ("samples", ctypes.c_int), ("seed", ctypes.c_uint32),
-                ("verify", ctypes.c_int), ("probes", ctypes.c_int)]
+                ("verify", ctypes.c_int), ("probes", ctypes.c_int),
+                ("reader", ctypes.c_int)]
 
 
 class _PrefilteredInfo(ctypes.Structure):
@@ -677,9 +683,12 @@ class Library:
         return Analysis(self, out)
 
     # prefiltering
-    def _prefilter_settings(self, tolerance, width, method, verify=True):
+    def _prefilter_settings(self, tolerance, width, method, verify=True, reader="bilinear"):
         s = _PrefilterSettings()
         self._c.ibl_prefilter_settings_init(ctypes.byref(s))
+        if reader not in READERS:
+            raise ValueError("reader must be one of %s, got %r" % (", ".join(READERS), reader))
+        s.reader = READERS.index(reader)
         s.tolerance = float(tolerance)
         s.width = int(width)
         s.method = _method(method)
@@ -688,9 +697,9 @@ class Library:
 
     def prefilter_to_files(self, envmap, lobes, out_dir, tolerance=0.005, overwrite=False,
                            progress=None, source_path=None, method="auto", width=0, half=False,
-                           verify=True, reuse=False):
+                           verify=True, reuse=False, reader="bilinear"):
         arr, n = _lobe_array(lobes)
-        s = self._prefilter_settings(tolerance, width, method, verify)
+        s = self._prefilter_settings(tolerance, width, method, verify, reader)
         w = _WriteSettings()
         self._c.ibl_write_settings_init(ctypes.byref(w))
         w.overwrite = 1 if overwrite else 0

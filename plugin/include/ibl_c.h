@@ -70,7 +70,7 @@ extern "C" {
  * Version. A different major version is a different ABI; minor versions only add. */
 
 #define IBL_C_VERSION_MAJOR 0
-#define IBL_C_VERSION_MINOR 3
+#define IBL_C_VERSION_MINOR 4
 #define IBL_C_VERSION_PATCH 0
 /* The value ibl_version() returns for these numbers. */
 #define IBL_C_VERSION_PACK(major, minor, patch) \
@@ -306,9 +306,15 @@ typedef enum ibl_method {
   IBL_METHOD_SAMPLED = 4  /* Monte Carlo with MIS */
 } ibl_method;
 
+typedef enum ibl_reader {
+  IBL_READER_BILINEAR = 0, /* the samples, read linearly (Environment Texture, POV-Ray) */
+  IBL_READER_CUBIC = 1     /* files hold cubic B-spline coefficients, width x (height + 4):
+                              Blender's Image Texture "Cubic" (ibl/bspline_map.h) */
+} ibl_reader;
+
 typedef struct ibl_prefilter_settings {
   int method;         /* ibl_method (auto) */
-  double tolerance;   /* largest error read back by bilinear lookup, / peak (0.005) */
+  double tolerance;   /* largest error read back by `reader`, / peak (0.005) */
   int width;          /* output width, height = width / 2; 0 = from the tolerance (0);
                          at most 65536 (`ibl prefilter --width`) */
   int max_width;      /* cap of automatic widths (4096; at most 65536) */
@@ -316,6 +322,8 @@ typedef struct ibl_prefilter_settings {
   uint32_t seed;      /* sampled (1) */
   int verify;         /* nonzero: measure the error against the exact sum at probes (1) */
   int probes;         /* probe directions of the check (256; at most 100000, `--probes`) */
+  int reader;         /* ibl_reader the maps are made, checked and written for (bilinear;
+                         since 0.4; cubic needs an even width) */
 } ibl_prefilter_settings;
 IBL_C_API void ibl_prefilter_settings_init(ibl_prefilter_settings* settings);
 
@@ -379,8 +387,8 @@ IBL_C_API ibl_status ibl_prefilter_to_files(const ibl_envmap* map, const ibl_lob
                                             ibl_progress_fn progress, void* user_data,
                                             ibl_prefiltered_set** out_set);
 /* For each lobe, out_flags[i] = 1 if dir/manifest.json was made from an input with this
- * content hash, lists the lobe and its file exists; else 0. A missing or corrupt manifest
- * gives all 0 (not an error). */
+ * content hash, lists the lobe for the bilinear reader and its file exists; else 0. A
+ * missing or corrupt manifest gives all 0 (not an error). */
 IBL_C_API ibl_status ibl_prefilter_reusable(const char* dir, const char* source_hash,
                                             const ibl_lobe* lobes, size_t lobe_count,
                                             int* out_flags);

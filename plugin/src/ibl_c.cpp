@@ -437,6 +437,8 @@ void assign(int& c, ibl::Method core) { c = static_cast<int>(core); }
 void assign(ibl::Method& core, int c) { core = static_cast<ibl::Method>(c); }
 void assign(int& c, ibl::Convention core) { c = static_cast<int>(core); }
 void assign(ibl::Convention& core, int c) { core = static_cast<ibl::Convention>(c); }
+void assign(int& c, ibl::Reader core) { c = static_cast<int>(core); }
+void assign(ibl::Reader& core, int c) { core = static_cast<ibl::Reader>(c); }
 template <class A, class B>
 void assign(A& to, const B& from) {
   to = static_cast<A>(from);
@@ -468,7 +470,7 @@ template <class C, class Core, class F>
 void prefilter_fields(C& c, Core& core, F f) {
   f(c.method, core.method); f(c.tolerance, core.tolerance); f(c.width, core.width);
   f(c.max_width, core.max_width); f(c.samples, core.samples); f(c.seed, core.seed);
-  f(c.verify, core.verify); f(c.probes, core.probes);
+  f(c.verify, core.verify); f(c.probes, core.probes); f(c.reader, core.reader);
 }
 
 template <class C, class Core, class F>
@@ -490,6 +492,9 @@ ibl::PrefilterSettings prefilter_settings_of(const ibl_prefilter_settings* s, co
   const ibl_prefilter_settings c = settings_or_default<ibl_prefilter_settings, ibl_prefilter_settings_init>(s);
   if (c.method < IBL_METHOD_AUTO || c.method > IBL_METHOD_SAMPLED) {
     invalid(std::string(function) + ": method " + std::to_string(c.method) + " is not 0 to 4");
+  }
+  if (c.reader != IBL_READER_BILINEAR && c.reader != IBL_READER_CUBIC) {
+    invalid(std::string(function) + ": reader " + std::to_string(c.reader) + " is not 0 (bilinear) or 1 (cubic)");
   }
   if (!(c.tolerance > 0 && c.tolerance < 1)) {
     invalid(std::string(function) + ": tolerance must be in (0, 1)");

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "ibl/bspline_map.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
@@ -521,6 +522,57 @@ TEST(CApiPrefilter, FilesAndManifestAsTheCliWrites) {
   EXPECT_EQ(ibl_prefilter_to_files(m.map, lobes, 3, &s, dir.c_str(), &w, &Canceller::call, &never, nullptr),
             IBL_ERROR_FILE_NOT_FOUND);
   EXPECT_EQ(never.calls, 0);
+}
+
+TEST(CApiPrefilter, CubicReaderWritesTheSplineCoefficients) {
+  MapHandle m;
+  ASSERT_EQ(ibl_load_map(sky_exr().c_str(), nullptr, &m.map), IBL_OK);
+  const ibl_lobe lobes[] = {lobe(IBL_LOBE_PHONG, 64), lobe(IBL_LOBE_MIRROR)};
+  ibl_prefilter_settings s;
+  ibl_prefilter_settings_init(&s);
+  EXPECT_EQ(s.reader, IBL_READER_BILINEAR);
+  s.reader = 7;
+  const std::string dir = scratch("cubic");
+  EXPECT_EQ(ibl_prefilter_to_files(m.map, lobes, 2, &s, dir.c_str(), nullptr, nullptr, nullptr, nullptr),
+            IBL_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(contains(ibl_last_error(), "reader 7")) << ibl_last_error();
+  s.reader = IBL_READER_CUBIC;
+  s.tolerance = 0.01;
+  SetHandle set;
+  ASSERT_EQ(ibl_prefilter_to_files(m.map, lobes, 2, &s, dir.c_str(), nullptr, nullptr, nullptr, &set.set), IBL_OK)
+      << ibl_last_error();
+  const ibl::PrefilterManifest man = ibl::read_prefilter_manifest(dir);
+  ASSERT_EQ(man.maps.size(), 2u);
+  EXPECT_EQ(man.maps[0].reader, ibl::Reader::kCubic);
+  EXPECT_EQ(man.maps[1].reader, ibl::Reader::kBilinear);  // the mirror is the source itself
+  // The file: the coefficients with two rows across each pole, whose spline at the texel
+  // centres is the map the core makes with the same settings.
+  const ibl::EnvMap file = ibl::load_envmap(man.maps[0].path).map;
+  EXPECT_EQ(file.width(), man.maps[0].width);
+  EXPECT_EQ(file.height(), man.maps[0].height + 4);
+  ibl::PrefilterSettings core;
+  core.reader = ibl::Reader::kCubic;
+  core.tolerance = 0.01;
+  const std::vector<ibl::PrefilteredMap> made =
+      ibl::prefilter(ibl::load_envmap(sky_exr()).map, {ibl::Lobe::phong(64)}, core);
+  const ibl::EnvMap back = ibl::BsplineMap::from_coefficients(file).samples();
+  ASSERT_EQ(back.width(), made[0].map.width());
+  ASSERT_EQ(back.height(), made[0].map.height());
+  double worst = 0, peak = 0;
+  for (int y = 0; y < back.height(); ++y) {
+    for (int x = 0; x < back.width(); ++x) {
+      worst = std::max(worst, static_cast<double>(std::fabs(ibl::luminance(back.at(x, y)) - ibl::luminance(made[0].map.at(x, y)))));
+      peak = std::max(peak, static_cast<double>(ibl::luminance(made[0].map.at(x, y))));
+    }
+  }
+  EXPECT_LT(worst, 1e-3 * peak);  // the stored rounding (13 mantissa bits) through the solve
+  // Maps for one reader are not handed out for the other.
+  char hash[IBL_HASH_SIZE];
+  ASSERT_EQ(ibl_file_content_hash(sky_exr().c_str(), hash, sizeof hash), IBL_OK);
+  int flags[2] = {-1, -1};
+  ASSERT_EQ(ibl_prefilter_reusable(dir.c_str(), hash, lobes, 2, flags), IBL_OK);
+  EXPECT_EQ(flags[0], 0);
+  EXPECT_EQ(flags[1], 1);
 }
 
 TEST(CApiPrefilter, MemoryMapsHashTheirPixels) {
