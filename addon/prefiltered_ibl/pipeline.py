@@ -177,7 +177,13 @@ def _write_json_atomic(path, data):
     paths.write_if_changed(path, (json.dumps(data, indent=2) + "\n").encode("utf-8"))
 
 
-def prefilter(lib, source_path, folder, lobes, tolerance=0.005, progress=None, verify=True):
+# The node group reads the maps by Blender's Image Texture "Cubic" (scene_setup._cubic_lookup),
+# so they are made, checked and stored for that reader: the cubic B-spline of coefficients
+# meets the tolerance at 4-64x fewer texels than bilinear (core bspline_map.h, issue 16).
+READER = "cubic"
+
+
+def prefilter(lib, source_path, folder, lobes, tolerance=0.005, progress=None, verify=True, reader=READER):
     """Make the maps of `lobes` for a map file in folder, reusing those that exist.
 
     "mirror" is not prefiltered (the source map is its own mirror map). Returns
@@ -194,7 +200,7 @@ def prefilter(lib, source_path, folder, lobes, tolerance=0.005, progress=None, v
         check_map(envmap, source_path)
         infos = lib.prefilter_to_files(envmap, wanted, folder, tolerance=tolerance, overwrite=True,
                                        reuse=True, progress=progress, verify=verify,
-                                       source_path=os.path.abspath(source_path))
+                                       source_path=os.path.abspath(source_path), reader=reader)
     progress(1.0)
     new = manifest_mod.read(folder)
     entries = {}

@@ -858,6 +858,44 @@ def _pole_safe_lookup(nodes, links, theta, h, height, means, y, make_env):
     return toward(top, b_top.outputs[0], near_bottom, 150)
 
 
+def _spherical_uv(nodes, links, vector, y):
+    """(u, theta) of `vector` in the maps' (Blender) convention: u = 0.5 - atan2(y, x) / 2pi,
+    theta the polar angle from +Z (core convention.h direction_to_image)."""
+    nrm = _vmath(nodes, "NORMALIZE", (-1000, y - 320))
+    links.new(vector, nrm.inputs[0])
+    sep = nodes.new("ShaderNodeSeparateXYZ")
+    sep.location = (-850, y - 320)
+    links.new(nrm.outputs["Vector"], sep.inputs[0])
+    phi = _math(nodes, "ARCTAN2", None, None, (-700, y - 320))
+    links.new(sep.outputs["Y"], phi.inputs[0])
+    links.new(sep.outputs["X"], phi.inputs[1])
+    u = _math(nodes, "MULTIPLY_ADD", None, -1.0 / (2.0 * math.pi), (-550, y - 320))
+    u.inputs[2].default_value = 0.5
+    links.new(phi.outputs[0], u.inputs[0])
+    theta = _math(nodes, "ARCCOSINE", None, None, (-700, y - 380))
+    links.new(sep.outputs["Z"], theta.inputs[0])
+    return u.outputs[0], theta.outputs[0]
+
+
+def _cubic_lookup(nodes, links, u, theta, height, pad, y, make_image):
+    """A map stored for the cubic reader (core bspline_map.h): the file holds the cubic
+    B-spline's coefficients, `height` rows with `pad` rows across each pole above and below,
+    and Blender's Image Texture "Cubic" (a B-spline over 4 x 4 texels in Cycles and EEVEE)
+    read at the node group's own UV reproduces the spline the accuracy check measured. The
+    rows are mapped into the padded image, v from the bottom:
+        v = 1 - (H theta / pi + pad) / (H + 2 pad),
+    so the reader's footprint never reaches its own wrap or clamp at the poles."""
+    rows = height + 2 * pad
+    v = _math(nodes, "MULTIPLY_ADD", None, -height / (math.pi * rows), (-400, y - 380))
+    v.inputs[2].default_value = (height + pad) / rows
+    links.new(theta, v.inputs[0])
+    uv = nodes.new("ShaderNodeCombineXYZ")
+    uv.location = (-250, y - 340)
+    links.new(u, uv.inputs["X"])
+    links.new(v.outputs[0], uv.inputs["Y"])
+    return make_image(uv.outputs["Vector"])
+
+
 def _group_interface(group):
     compat.clear_group_interface(group)
     s = compat.new_group_socket(group, "INPUT", "NodeSocketColor", "Albedo")
@@ -888,7 +926,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         group = bpy.data.node_groups.new(name, "ShaderNodeTree")
     # a fake user: a group no material uses yet is still saved with the .blend
     group.use_fake_user = True
-    old_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
+    old_images = [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
     group.nodes.clear()
     _group_interface(group)
     nodes, links = group.nodes, group.links
@@ -924,20 +962,45 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         links.new(vector, n.inputs["Vector"])
         return n
 
+    def image_node(path, vector, y, label):
+        n = nodes.new("ShaderNodeTexImage")
+        n.image = load_image(path, blend_path)
+        n.interpolation = "Cubic"
+        n.extension = "REPEAT"
+        n.projection = "FLAT"
+        n.label = label
+        n.location = (-100, y)
+        links.new(vector, n.inputs["Vector"])
+        return n
+
     polar_cache = {}
+    uv_cache = {}
+
+    def mapped(vector, key, y):
+        if key not in polar_cache:  # shared by the maps read along the same vector
+            polar_cache[key] = _explicit_tex_mapping(nodes, links, vector, tex_stage, y)
+        return polar_cache[key]
 
     def lookup(path, vector, key, y, label):
-        """The colour of a prefiltered map at `vector`, pole-safe when its entry allows."""
+        """The colour of a prefiltered map at `vector`: by the cubic B-spline of its
+        coefficients when its entry says so, else pole-safe when the entry allows."""
         e = (entries or {}).get(label) or {}
         height = e.get("height")
+        pad = e.get("rows_across_each_pole")
+        if e.get("reader") == "cubic" and isinstance(height, int) and height >= 2 and isinstance(pad, int):
+            if key not in uv_cache:
+                uv_cache[key] = _spherical_uv(nodes, links, mapped(vector, key, y), y)
+            u, theta = uv_cache[key]
+            return _cubic_lookup(nodes, links, u, theta, height, pad, y,
+                                 lambda v: image_node(path, v, y, label)).outputs["Color"]
         means = (e.get("first_row_mean"), e.get("last_row_mean"))
         if not isinstance(height, int) or height < 2 or not all(
                 isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
             return env_node(path, vector, y, label).outputs["Color"]
-        if key not in polar_cache:  # shared by the maps read along the same vector
-            map_vec = _explicit_tex_mapping(nodes, links, vector, tex_stage, y)
-            polar_cache[key] = _polar(nodes, links, map_vec, y)
-        theta, horizontal = polar_cache[key]
+        pkey = ("polar", key)
+        if pkey not in polar_cache:
+            polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
+        theta, horizontal = polar_cache[pkey]
         return _pole_safe_lookup(nodes, links, theta, horizontal, height, means, y,
                                  lambda v: env_node(path, v, y, label, texture_mapping=False))
 

@@ -391,6 +391,48 @@ def bilinear_lookup(px, dirs):
     return out
 
 
+def bspline_weights(t):
+    """The uniform cubic B-spline's weights of the 4 texels around t in [0, 1) past the second."""
+    t2, t3 = t * t, t * t * t
+    return [(1 - t) ** 3 / 6, (3 * t3 - 6 * t2 + 4) / 6, (-3 * t3 + 3 * t2 + 3 * t + 1) / 6, t3 / 6]
+
+
+def cubic_lookup(coef, dirs, height, pad):
+    """The cubic reader (core bspline_map.h) of a file of B-spline coefficients (height rows
+    with pad rows across each pole above and below) along unit dirs (N,3), written here from
+    the spline's definition, independently of the core and of the node group."""
+    hp, w, _ = coef.shape
+    assert hp == height + 2 * pad, (hp, height, pad)
+    x, y, z = dirs[:, 0], dirs[:, 1], dirs[:, 2]
+    u = 0.5 - np.arctan2(y, x) / (2 * np.pi)
+    theta = np.arccos(np.clip(z / np.linalg.norm(dirs, axis=1), -1, 1))
+    fx = u * w - 0.5
+    fy = theta / np.pi * height + pad - 0.5  # padded rows from the top
+    x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+    wx, wy = bspline_weights((fx - x0)[:, None]), bspline_weights((fy - y0)[:, None])
+    out = np.zeros((len(dirs), 3))
+    for j in range(4):
+        rows = np.clip(y0 - 1 + j, 0, hp - 1)
+        for i in range(4):
+            out += wy[j] * wx[i] * coef[rows, np.mod(x0 - 1 + i, w)]
+    return out
+
+
+def map_entry(path):
+    """The manifest entry of a map file, from the manifest.json beside it."""
+    with open(os.path.join(os.path.dirname(path), "manifest.json")) as f:
+        m = json.load(f)
+    name = os.path.basename(path)
+    return next((e for e in m.get("maps", ()) if e.get("file") == name), None)
+
+
+def map_lookup(px, entry, dirs):
+    """A map file read as its manifest entry says its reader reads it."""
+    if (entry or {}).get("reader") == "cubic":
+        return cubic_lookup(px, dirs, entry["height"], entry["rows_across_each_pole"])
+    return bilinear_lookup(px, dirs)
+
+
 def pole_check(scene, world, label, mix, roughness, up):
     """A plane facing the zenith (up) or the nadir, shaded by the group: its normal, and seen
     along it, its reflection vector, is the pole, where a plain Environment Texture reads half
@@ -426,12 +468,23 @@ def pole_check(scene, world, label, mix, roughness, up):
     bpy.data.objects.remove(obj, do_unlink=True)
     mask = img["alpha"] > 0.999
     lobe = "diffuse" if mix == 0.0 else lobes.lobe_name(lobes.lobe_for_roughness(roughness))
-    mp = read_map(paths.from_blender_path(p["maps"][lobe], bpy.data.filepath))
-    expected = a["strength"] * bilinear_lookup(mp, np.array([[0.0, 0.0, sign]]))[0]
+    map_file = paths.from_blender_path(p["maps"][lobe], bpy.data.filepath)
+    mp = read_map(map_file)
+    entry = map_entry(map_file)
+    expected = a["strength"] * map_lookup(mp, entry, np.array([[0.0, 0.0, sign]]))[0]
     got = img["rgb"][mask]
     rel = float(np.abs(got - expected).max() / np.abs(expected).max())
-    # what a plain Environment Texture reads there: half the first row, half the last
-    wrapped = a["strength"] * 0.5 * (mp[0].mean(axis=0) + mp[-1].mean(axis=0))
+    # what a plain Environment Texture reads there: half the first row, half the last (of
+    # the samples: for a cubic map, its spline at the rows' centres)
+    if (entry or {}).get("reader") == "cubic":
+        n_rows = entry["height"]
+        t0 = (np.arange(2) * (n_rows - 1) + 0.5) / n_rows * np.pi
+        ring = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+        means = [map_lookup(mp, entry, np.stack([np.sin(t) * np.cos(ring), np.sin(t) * np.sin(ring),
+                                                 np.full_like(ring, np.cos(t))], axis=1)).mean(axis=0) for t in t0]
+        wrapped = a["strength"] * 0.5 * (means[0] + means[1])
+    else:
+        wrapped = a["strength"] * 0.5 * (mp[0].mean(axis=0) + mp[-1].mean(axis=0))
     return {"pixels": int(mask.sum()), "max_rel": rel,
             "wrap_rel": float(np.abs(wrapped - expected).max() / np.abs(expected).max())}
 
@@ -501,14 +554,15 @@ def node_group_check(scene, world, label, mix, roughness, view_dir, ibl):
     blend = bpy.data.filepath
     if mix == 0.0:
         lookup = n
-        mp = read_map(paths.from_blender_path(p["maps"]["diffuse"], blend))
+        lobe = "diffuse"
     else:
         vdir = np.array(view_dir, dtype=np.float64) / np.linalg.norm(view_dir)  # toward the camera
         lookup = 2 * (n @ vdir)[:, None] * n - vdir
         lobe = lobes.lobe_name(lobes.lobe_for_roughness(roughness))
-        mp = read_map(paths.from_blender_path(p["maps"][lobe], blend))
+    map_file = paths.from_blender_path(p["maps"][lobe], blend)
+    mp = read_map(map_file)
     mapped = np.array([rotation.world_to_map(stages, tuple(d)) for d in lookup])
-    expected = strength * bilinear_lookup(mp, mapped)
+    expected = strength * map_lookup(mp, map_entry(map_file), mapped)
     got = img["rgb"][mask]
     err = np.abs(got - expected)
     scale = float(np.abs(expected).max())

@@ -283,10 +283,11 @@ class FakeLib:
         return FakeAnalysis(self.sun)
 
     def prefilter_to_files(self, envmap, lobe_list, out_dir, tolerance=0.005, overwrite=False,
-                           progress=None, source_path=None, reuse=False, verify=True):
+                           progress=None, source_path=None, reuse=False, verify=True, reader="bilinear"):
         """Stands in for the core's prefilter_into_folder: a lobe already written is reused
         (the rules themselves are tested in tests/core/prefilter/prefilter_folder_test.cpp)."""
         self.calls.append(("prefilter", list(lobe_list), reuse, overwrite))
+        self.reader = reader
         infos, entries = [], []
         for i, l in enumerate(lobe_list):
             if progress and not progress(i / len(lobe_list)):
@@ -388,6 +389,8 @@ class PipelineTest(unittest.TestCase):
         r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, "mirror"])
         # the mirror is the source map itself; the core is asked to reuse and may replace
         self.assertEqual(lib.calls[-1], ("prefilter", ["diffuse", 16.0], True, True))
+        # made for the node group's reader, Image Texture "Cubic"
+        self.assertEqual(lib.reader, "cubic")
         self.assertEqual(sorted(r["made"]), ["diffuse", "phong_16"])
         self.assertEqual(sorted(r["maps"]), ["diffuse", "phong_16"])
         r = pipeline.prefilter(lib, self.src, self.folder, ["diffuse", 16.0, 256.0])
