@@ -12,7 +12,8 @@
 #  - `ibl prefilter` as whole processes, with and without the check, on the eight maps and on
 #    sunrise.exr from 1k to 16k (made once into the cache by scripts/make_large_map.py), with
 #    peak memory: docs/process_bench.csv, docs/process_chart.png (about 3 minutes, 2 GB of
-#    large maps in the cache);
+#    large maps in the cache); the same on the eight maps for the cubic reader:
+#    docs/process_bench_cubic.csv (about a minute);
 #  - how wide a map must be for bilinear and for Blender's Cubic: docs/interpolation_bench.csv
 #    (about 5 minutes);
 #  - the addon's Prefilter button in headless Blender (the newest bpy environment of
@@ -64,6 +65,11 @@ fi
 if [ ! -e docs/process_bench.csv ] || [ $force -eq 1 ]; then
   /usr/bin/python3 scripts/process_bench.py --ibl build/cli/ibl --out docs/process_bench.csv \
       --chart docs/process_chart.png
+fi
+if [ ! -e docs/process_bench_cubic.csv ] || [ $force -eq 1 ]; then
+  # the same on the eight maps, made for the cubic reader (the addon's)
+  /usr/bin/python3 scripts/process_bench.py --ibl build/cli/ibl --out docs/process_bench_cubic.csv \
+      --reader cubic --sizes 1024
 fi
 if [ ! -e docs/interpolation_bench.csv ] || [ $force -eq 1 ]; then
   /usr/bin/python3 scripts/interpolation_bench.py --ibl build/cli/ibl "$maps"/sunrise.exr \

@@ -43,7 +43,7 @@ def fail(message):
     sys.exit(1)
 
 
-def run_once(ibl, source, verify, scratch):
+def run_once(ibl, source, verify, scratch, reader="bilinear"):
     out = tempfile.mkdtemp(prefix="run-", dir=scratch)
     os.rmdir(out)  # the CLI makes the folder; it must not exist
     timing = os.path.join(scratch, "time.txt")
@@ -51,6 +51,7 @@ def run_once(ibl, source, verify, scratch):
            "--exponents", EXPONENTS]
     if not verify:
         cmd.append("--no-verify")
+    cmd += ["--reader", reader]
     done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if done.returncode != 0:
         fail(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
@@ -75,8 +76,8 @@ def run_once(ibl, source, verify, scratch):
     }
 
 
-def measure(ibl, source, verify, runs, scratch):
-    results = [run_once(ibl, source, verify, scratch) for _ in range(runs)]
+def measure(ibl, source, verify, runs, scratch, reader="bilinear"):
+    results = [run_once(ibl, source, verify, scratch, reader) for _ in range(runs)]
     med = statistics.median(r["seconds"] for r in results)
     best = min(results, key=lambda r: abs(r["seconds"] - med))
     row = dict(best)
@@ -148,6 +149,8 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--no-check-above", type=int, default=65536)
     ap.add_argument("--skip-blender-data", action="store_true")
+    ap.add_argument("--reader", default="bilinear", choices=("bilinear", "cubic"),
+                    help="the reader the maps are made for (ibl prefilter --reader)")
     a = ap.parse_args()
     if not os.access(a.ibl, os.X_OK):
         fail(f"{a.ibl}: not an executable (build it first)")
@@ -156,7 +159,7 @@ def main():
     os.makedirs(a.large_dir, exist_ok=True)
     scratch = tempfile.mkdtemp(prefix="ibl-process-bench-")
     rows = []
-    fields = ["set", "map", "width", "height", "texels", "verify", "runs", "seconds", "maps_seconds",
+    fields = ["set", "reader", "map", "width", "height", "texels", "verify", "runs", "seconds", "maps_seconds",
               "check_seconds", "peak_mib", "worst_error", "tolerance_met", "largest_output"]
     try:
         jobs = []
@@ -173,8 +176,8 @@ def main():
             if path is None:
                 path = large_map(w, a.large_dir)
             runs = a.runs if w <= 4096 else min(a.runs, 2)  # the large runs take seconds to minutes
-            r = measure(a.ibl, path, verify, runs, scratch)
-            row = {"set": kind, "map": name, "width": w, "height": w // 2, "texels": w * (w // 2),
+            r = measure(a.ibl, path, verify, runs, scratch, a.reader)
+            row = {"set": kind, "reader": a.reader, "map": name, "width": w, "height": w // 2, "texels": w * (w // 2),
                    "verify": verify, "runs": runs, **r}
             rows.append(row)
             print(f"{kind:12s} {name:14s} {'check' if verify else 'no-verify':9s} {r['seconds']:8.2f} s  "
