@@ -731,6 +731,27 @@ std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lo
     };
     PrefilteredMap pm = run_one(shared, lobe, method, width, sub);
     pm.report.reason = reason;
+    // Without the check, the model stands for it: the width was chosen from the model at an
+    // estimated peak, and at the map's own peak it can predict more than the tolerance
+    // (studio.exr for the cubic reader: phong_2 0.69% at 64 wide, phong_645 0.52% at 256).
+    // Auto then doubles by the model as it would by measurement, within the work limit,
+    // while the read-back is most of the predicted error (a wider map cuts only that, not a
+    // method's own truncation) and keeps the finer map only if it predicts less.
+    while (!settings.verify && settings.method == Method::kAuto && settings.width == 0 &&
+           lobe.kind != Lobe::Kind::kMirror && pm.report.expected_error > settings.tolerance &&
+           pm.report.width * 2 <= max_width &&
+           predicted_readback_error(ensure_model(shared), lobe, pm.report.width, pm.report.peak) >=
+               0.5 * pm.report.expected_error &&
+           shared.work + sum_work(shared, lobe, method, pm.report.width * 2) <= settings.max_work) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; width doubled as the model predicted %.3g at width %d", pm.report.expected_error,
+                    pm.report.width);
+      PrefilteredMap finer = run_one(shared, lobe, method, pm.report.width * 2, sub);
+      if (!(finer.report.expected_error < pm.report.expected_error)) break;
+      reason += buf;
+      pm = std::move(finer);
+      pm.report.reason = reason;
+    }
     if (settings.verify) {
       verify(shared, pm, check);
       // Auto refines what the check shows is not enough: double the width while it helps,

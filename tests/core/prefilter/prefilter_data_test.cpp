@@ -189,5 +189,34 @@ TEST(PrefilterData, CoarserCheckStatesWhatTheFullCheckStates) {
   }
 }
 
+// The cubic reader on every map: without the check, auto's widths meet the tolerance by the
+// model (doubling where it predicts more at the map's own peak); the check, measuring the
+// same widths' maps through the spline, finds them within the tolerance and within 2x of
+// what the model stated.
+TEST(PrefilterData, CubicReaderMeetsTheToleranceWithAndWithoutTheCheck) {
+  const std::vector<Lobe> lobes{Lobe::diffuse(), Lobe::phong(2), Lobe::phong(20.2), Lobe::phong(645), Lobe::phong(2048)};
+  for (const std::string& name : test::blender_data_maps()) {
+    const EnvMap m = test::load_blender_data(name);
+    PrefilterSettings model;
+    model.reader = Reader::kCubic;
+    model.verify = false;
+    const std::vector<PrefilteredMap> a = prefilter(m, lobes, model);
+    PrefilterSettings fixed = model;
+    fixed.verify = true;
+    for (std::size_t i = 0; i < lobes.size(); ++i) {
+      const AccuracyReport& r = a[i].report;
+      EXPECT_TRUE(r.tolerance_met) << name << " " << lobes[i].name() << ": " << r.reason;
+      EXPECT_EQ(r.reader, Reader::kCubic);
+      fixed.width = r.width;
+      fixed.method = r.method;
+      const AccuracyReport c = prefilter(m, {lobes[i]}, fixed).front().report;
+      // The model is no bound: in 5 of these 40 maps the check measured more than it
+      // stated, by up to 1.9x (0.32% against 0.17%); the bilinear accuracy tests allow 1.5x.
+      EXPECT_LE(c.measured_max, 2.0 * std::max(r.expected_error, 1e-4)) << name << " " << lobes[i].name() << " at " << r.width;
+      EXPECT_LE(c.measured_max, model.tolerance) << name << " " << lobes[i].name() << " at " << r.width;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ibl
