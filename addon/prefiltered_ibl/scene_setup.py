@@ -266,11 +266,20 @@ def load_image(path, blend_path, reuse=None):
         img.filepath = rel
         img.reload()
         img.colorspace_settings.name = compat.linear_colorspace()
+        _full_precision(img)
         return img
     img = bpy.data.images.load(path, check_existing=False)
     img.filepath = rel
     img.colorspace_settings.name = compat.linear_colorspace()
+    _full_precision(img)
     return img
+
+
+def _full_precision(img):
+    """EEVEE uploads float images as half floats unless told not to: a map of spline
+    coefficients read that way lost up to 1% of a pixel's value against Cycles."""
+    if hasattr(img, "use_half_precision"):
+        img.use_half_precision = False
 
 
 def _remove_image(name):
@@ -858,42 +867,45 @@ def _pole_safe_lookup(nodes, links, theta, h, height, means, y, make_env):
     return toward(top, b_top.outputs[0], near_bottom, 150)
 
 
-def _spherical_uv(nodes, links, vector, y):
-    """(u, theta) of `vector` in the maps' (Blender) convention: u = 0.5 - atan2(y, x) / 2pi,
-    theta the polar angle from +Z (core convention.h direction_to_image)."""
-    nrm = _vmath(nodes, "NORMALIZE", (-1000, y - 320))
-    links.new(vector, nrm.inputs[0])
-    sep = nodes.new("ShaderNodeSeparateXYZ")
-    sep.location = (-850, y - 320)
-    links.new(nrm.outputs["Vector"], sep.inputs[0])
-    phi = _math(nodes, "ARCTAN2", None, None, (-700, y - 320))
-    links.new(sep.outputs["Y"], phi.inputs[0])
-    links.new(sep.outputs["X"], phi.inputs[1])
-    u = _math(nodes, "MULTIPLY_ADD", None, -1.0 / (2.0 * math.pi), (-550, y - 320))
-    u.inputs[2].default_value = 0.5
-    links.new(phi.outputs[0], u.inputs[0])
-    theta = _math(nodes, "ARCCOSINE", None, None, (-700, y - 380))
-    links.new(sep.outputs["Z"], theta.inputs[0])
-    return u.outputs[0], theta.outputs[0]
-
-
-def _cubic_lookup(nodes, links, u, theta, height, pad, y, make_image):
+def _cubic_lookup(nodes, links, theta, h, height, pad, y, make_env):
     """A map stored for the cubic reader (core bspline_map.h): the file holds the cubic
     B-spline's coefficients, `height` rows with `pad` rows across each pole above and below,
-    and Blender's Image Texture "Cubic" (a B-spline over 4 x 4 texels in Cycles and EEVEE)
-    read at the node group's own UV reproduces the spline the accuracy check measured. The
-    rows are mapped into the padded image, v from the bottom:
-        v = 1 - (H theta / pi + pad) / (H + 2 pad),
-    so the reader's footprint never reaches its own wrap or clamp at the poles."""
+    and an Environment Texture with "Cubic" interpolation (a B-spline over 4 x 4 texels in
+    Cycles and EEVEE) reproduces the spline the accuracy check measured, if it reads the
+    padded rows: it maps a polar angle t to the row t / pi of the whole padded image, so it is
+    given the direction of the same azimuth at
+        theta' = (H theta + pad pi) / (H + 2 pad),
+    the polar angle whose row is theta's row among the H stored between the pads. Its footprint
+    then never reaches the texture's own vertical wrap. (An Image Texture at a computed UV
+    reads the same in Cycles, but EEVEE picks a coarse mip level where u jumps from 1 to 0
+    and drew the seam as a bright line.)"""
     rows = height + 2 * pad
-    v = _math(nodes, "MULTIPLY_ADD", None, -height / (math.pi * rows), (-400, y - 380))
-    v.inputs[2].default_value = (height + pad) / rows
-    links.new(theta, v.inputs[0])
-    uv = nodes.new("ShaderNodeCombineXYZ")
-    uv.location = (-250, y - 340)
-    links.new(u, uv.inputs["X"])
-    links.new(v.outputs[0], uv.inputs["Y"])
-    return make_image(uv.outputs["Vector"])
+    # At a pole itself h is 0 and the direction built below would collapse onto the pole (the
+    # padded image's edge row); any azimuth is right there, so h is nudged toward +X (1e-6
+    # rad of azimuth elsewhere) and renormalised.
+    nudge = _vmath(nodes, "ADD", (-650, y - 340))
+    nudge.inputs[1].default_value = (1e-6, 0.0, 0.0)
+    links.new(h, nudge.inputs[0])
+    hn = _vmath(nodes, "NORMALIZE", (-550, y - 340))
+    links.new(nudge.outputs["Vector"], hn.inputs[0])
+    h = hn.outputs["Vector"]
+    tp = _math(nodes, "MULTIPLY_ADD", None, height / rows, (-550, y - 380))
+    tp.inputs[2].default_value = pad * math.pi / rows
+    links.new(theta, tp.inputs[0])
+    sn = _math(nodes, "SINE", None, None, (-450, y - 360))
+    links.new(tp.outputs[0], sn.inputs[0])
+    cs = _math(nodes, "COSINE", None, None, (-450, y - 400))
+    links.new(tp.outputs[0], cs.inputs[0])
+    hs = _vmath(nodes, "SCALE", (-350, y - 360))
+    links.new(h, hs.inputs[0])
+    links.new(sn.outputs[0], hs.inputs["Scale"])
+    zc = nodes.new("ShaderNodeCombineXYZ")
+    zc.location = (-350, y - 400)
+    links.new(cs.outputs[0], zc.inputs["Z"])
+    d = _vmath(nodes, "ADD", (-250, y - 380))
+    links.new(hs.outputs["Vector"], d.inputs[0])
+    links.new(zc.outputs["Vector"], d.inputs[1])
+    return make_env(d.outputs["Vector"])
 
 
 def _group_interface(group):
@@ -926,7 +938,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         group = bpy.data.node_groups.new(name, "ShaderNodeTree")
     # a fake user: a group no material uses yet is still saved with the .blend
     group.use_fake_user = True
-    old_images = [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
+    old_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
     group.nodes.clear()
     _group_interface(group)
     nodes, links = group.nodes, group.links
@@ -950,10 +962,10 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
             out = n.outputs["Vector"]
         return out
 
-    def env_node(path, vector, y, label, texture_mapping=True):
+    def env_node(path, vector, y, label, texture_mapping=True, interpolation="Linear"):
         n = nodes.new("ShaderNodeTexEnvironment")
         n.image = load_image(path, blend_path)
-        n.interpolation = "Linear"
+        n.interpolation = interpolation
         n.projection = "EQUIRECTANGULAR"
         n.label = label
         n.location = (-700, y)
@@ -962,19 +974,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         links.new(vector, n.inputs["Vector"])
         return n
 
-    def image_node(path, vector, y, label):
-        n = nodes.new("ShaderNodeTexImage")
-        n.image = load_image(path, blend_path)
-        n.interpolation = "Cubic"
-        n.extension = "REPEAT"
-        n.projection = "FLAT"
-        n.label = label
-        n.location = (-100, y)
-        links.new(vector, n.inputs["Vector"])
-        return n
-
     polar_cache = {}
-    uv_cache = {}
 
     def mapped(vector, key, y):
         if key not in polar_cache:  # shared by the maps read along the same vector
@@ -987,17 +987,19 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         e = (entries or {}).get(label) or {}
         height = e.get("height")
         pad = e.get("rows_across_each_pole")
-        if e.get("reader") == "cubic" and isinstance(height, int) and height >= 2 and isinstance(pad, int):
-            if key not in uv_cache:
-                uv_cache[key] = _spherical_uv(nodes, links, mapped(vector, key, y), y)
-            u, theta = uv_cache[key]
-            return _cubic_lookup(nodes, links, u, theta, height, pad, y,
-                                 lambda v: image_node(path, v, y, label)).outputs["Color"]
+        pkey = ("polar", key)
+        cubic = e.get("reader") == "cubic" and isinstance(height, int) and height >= 2 and isinstance(pad, int)
+        if cubic and pkey not in polar_cache:
+            polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
+        if cubic:
+            theta, horizontal = polar_cache[pkey]
+            return _cubic_lookup(nodes, links, theta, horizontal, height, pad, y,
+                                 lambda v: env_node(path, v, y, label, texture_mapping=False,
+                                                    interpolation="Cubic")).outputs["Color"]
         means = (e.get("first_row_mean"), e.get("last_row_mean"))
         if not isinstance(height, int) or height < 2 or not all(
                 isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
             return env_node(path, vector, y, label).outputs["Color"]
-        pkey = ("polar", key)
         if pkey not in polar_cache:
             polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
         theta, horizontal = polar_cache[pkey]

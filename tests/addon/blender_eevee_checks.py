@@ -15,7 +15,10 @@ first render spends 40-80 s compiling shaders, cached by Mesa afterwards). Three
 3. EEVEE Next only (4.2+): the same five spheres lit by the ORIGINAL world, left to EEVEE's own
    world-sun extraction (World.sun_threshold), on sunrise.exr and on a synthetic map with two
    equal suns 90 degrees apart; the error of each approach against Cycles is reported, and the
-   split's must not exceed the limit.
+   split's must not exceed the limit;
+4. the "Prefiltered IBL" node group on spheres, EEVEE against Cycles pixel by pixel: its maps
+   hold cubic B-spline coefficients read by Image Texture "Cubic", which both engines must
+   read the same way.
 Writes OUT/results.json like blender_addon_checks.py.
 """
 import json
@@ -248,6 +251,63 @@ def five_sphere_check(scene, out, label, map_path):
     return errors
 
 
+# The node group's maps are read by Image Texture "Cubic" (the files hold B-spline
+# coefficients, core bspline_map.h): EEVEE's GLSL must read them as Cycles' kernel does, which
+# blender_addon_checks.py measures against an independent B-spline. A map of coefficients read
+# any other way (bilinear, or a Catmull-Rom) differs from its spline by about a percent on
+# the glossy maps (their lobes are a few texels wide), everywhere: the mean is judged. The
+# engines' normals and reflection vectors differ a little at every pixel, which the 99th
+# percentile shows: 1.08% for the glossy spheres with cubic maps and the same 1.08% with
+# bilinear maps read by Environment Texture "Linear" (measured on 4.5.17), so it is no
+# reader's error.
+NODE_GROUP_MEAN_LIMIT = 0.005
+NODE_GROUP_P99_LIMIT = 0.02
+
+
+def node_group_eevee_check(scene, world):
+    """Spheres shaded by the node group (Emission, no light sampled): EEVEE against Cycles,
+    pixel by pixel over the sphere's interior."""
+    scene_setup = checks.addon("scene_setup")
+    scene.world = world
+    group = bpy.data.node_groups[scene_setup.GROUP_NAME]
+    view = (0.3, -1.0, 0.25)
+    # the roughnesses of the scene's metal spheres, whose maps Apply made
+    for label, mix, rough in (("diffuse", 0.0, 0.5), ("roughness_0.35", 1.0, 0.35), ("roughness_0.15", 1.0, 0.15)):
+        mat = scene_setup.make_preview_material("ibl_eevee_group_" + label, group, albedo=(1, 1, 1),
+                                               specular=(1, 1, 1), roughness=rough, mix=mix)
+        obj = checks.sphere(scene, "eevee_group_" + label, mat)
+        checks.ortho_camera(scene, view)
+        checks.setup_render(scene, 64, 1, transparent=True)
+        scene.cycles.filter_width = 0.01
+        sampling = world.cycles.sampling_method
+        world.cycles.sampling_method = "NONE"
+        cyc = checks.render(scene, "group_%s_cycles" % label)
+        world.cycles.sampling_method = sampling
+        scene.render.engine = checks.addon("compat").eevee_engine()
+        scene.eevee.taa_render_samples = 1
+        scene.render.filter_size = 0.01
+        eev = checks.render(scene, "group_%s_eevee" % label)
+        scene.render.filter_size = 1.5
+        bpy.data.objects.remove(obj, do_unlink=True)
+        # the interior: both fully covered, and away from the rim, where the two engines'
+        # pixel footprints interpolate normals differently
+        h, w = cyc["alpha"].shape
+        ys, xs = np.mgrid[0:h, 0:w]
+        inside = ((xs + 0.5 - w / 2) ** 2 + (ys + 0.5 - h / 2) ** 2) < (0.8 * w / 2.2) ** 2
+        m = inside & (cyc["alpha"] > 0.999) & (eev["alpha"] > 0.999)
+        a, b = cyc["rgb"][m], eev["rgb"][m]
+        scale = float(np.abs(a).max())
+        err = np.abs(b - a) / np.maximum(np.abs(a), 1e-3 * scale)
+        p99 = float(np.percentile(err, 99)) if m.any() else float("inf")
+        mean = float(err.mean()) if m.any() else float("inf")
+        check("node group %s: EEVEE reads the cubic maps as Cycles does (mean relative error)" % label,
+              m.sum() > 500 and mean <= NODE_GROUP_MEAN_LIMIT and p99 <= NODE_GROUP_P99_LIMIT,
+              value=mean, limit=NODE_GROUP_MEAN_LIMIT,
+              detail="over %d pixels; 99th percentile %.2e (limit %g), max %.2e of peak" % (
+                  int(m.sum()), p99, NODE_GROUP_P99_LIMIT,
+                  float(np.abs(b - a).max() / scale) if m.any() else 0.0))
+
+
 def run():
     checks.install_addon()
     out = checks.OUT
@@ -264,6 +324,7 @@ def run():
               detail="" if own is None else "EEVEE's own world sun: %.4f" % own)
     check("sunrise, mirror sphere: EEVEE against Cycles (reported)", True, value=split["mirror"],
           detail="clipped at %g: %.4f" % (SPECK, split["mirror clipped"]))
+    node_group_eevee_check(scene, scene.world)
     if compat.has_world_sun_extraction():
         path = synthetic_map(os.path.join(out, "two_suns.exr"), [(0.0, 40.0, 1.5), (90.0, 40.0, 1.5)])
         errs2 = five_sphere_check(scene, out, "two_suns", path)
