@@ -271,8 +271,9 @@ def node_group_eevee_check(scene, world):
     scene.world = world
     group = bpy.data.node_groups[scene_setup.GROUP_NAME]
     view = (0.3, -1.0, 0.25)
-    # the roughnesses of the scene's metal spheres, whose maps Apply made
-    for label, mix, rough in (("diffuse", 0.0, 0.5), ("roughness_0.35", 1.0, 0.35), ("roughness_0.15", 1.0, 0.15)):
+    # Apply ran before the spheres had materials, so it made the diffuse map and the Phong
+    # map of the panel's extra roughness (0.5): one glossy map, whatever roughness asks
+    for label, mix, rough in (("diffuse", 0.0, 0.5), ("glossy", 1.0, 0.5)):
         mat = scene_setup.make_preview_material("ibl_eevee_group_" + label, group, albedo=(1, 1, 1),
                                                specular=(1, 1, 1), roughness=rough, mix=mix)
         obj = checks.sphere(scene, "eevee_group_" + label, mat)
