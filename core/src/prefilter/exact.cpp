@@ -90,10 +90,16 @@ double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r
 
 Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double neglect) {
   check_lobe_and_map(src, lobe);
+  if (subsamples_for(lobe, src.height()) == 0) return src.lookup_nearest(dir.normalized());
+  return convolve_exact_at_fraction(src, lobe, dir, support_fraction(src, neglect));
+}
+
+Rgb convolve_exact_at_fraction(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double fraction) {
+  check_lobe_and_map(src, lobe);
   const Vec3 r = dir.normalized();
   const int m = subsamples_for(lobe, src.height());
   if (m == 0) return src.lookup_nearest(r);
-  const double t_c = detail::support_cos(lobe, support_fraction(src, neglect), m, src.width(), src.height());
+  const double t_c = detail::support_cos(lobe, fraction, m, src.width(), src.height());
   double acc[3] = {0, 0, 0};
   const double weight_sum = visit_support(src.width(), src.height(), src.convention(), lobe, r, t_c, m,
                                           [&](int x, int y, double k) {
@@ -142,7 +148,7 @@ LuminanceTable::LuminanceTable(const EnvMap& src, double neglect, double fractio
 double convolve_exact_luminance_at(const LuminanceTable& table, const Lobe& lobe, const Vec3& dir) {
   const EnvMap& src = table.source();
   check_lobe_and_map(src, lobe);
-  if (subsamples_for(lobe, src.height()) != 1) return luminance(convolve_exact_at(src, lobe, dir, table.neglect()));
+  if (subsamples_for(lobe, src.height()) != 1) return luminance(convolve_exact_at_fraction(src, lobe, dir, table.fraction()));
   const ExactLuminanceSums sums = exact_luminance_sums(table, lobe, dir);
   return sums.weight > 0.0 ? sums.acc / sums.weight : 0.0;
 }

@@ -30,6 +30,10 @@ double support_fraction(const EnvMap& src, double neglect = kDefaultNeglect);
 // The exact convolution at one direction (any unit direction, any map size).
 Rgb convolve_exact_at(const EnvMap& src, const Lobe& lobe, const Vec3& dir,
                       double neglect = kDefaultNeglect);
+// The same with the map's support_fraction() given: that is a pass over the whole map, and a
+// check summing hundreds of directions paid it at each (issue 16: 0.6 s of the 0.9 s check of
+// n = 4096 on a 1024 x 512 map).
+Rgb convolve_exact_at_fraction(const EnvMap& src, const Lobe& lobe, const Vec3& dir, double fraction);
 
 // The discrete kernel weight sum_i k(r . w_i) Omega_i that convolve_exact_at() divides by, for
 // a width x height grid, over the support of `fraction` (support_fraction()). The bright-spot
