@@ -143,7 +143,7 @@ void add_prefilter_command(CLI::App& app) {
   cmd->add_option("--reader", args->reader,
                   "How the maps will be read: bilinear (samples; POV-Ray, the tracer, Blender's Environment "
                   "Texture), or cubic (B-spline coefficients with the rows across the poles, for Blender's "
-                  "Image Texture 'Cubic': the same error at 4-64x fewer texels)")
+                  "'Cubic' interpolation as the addon's node group reads them: the same error at 4-64x fewer texels)")
       ->default_val("bilinear")
       ->check(CLI::IsMember({"bilinear", "cubic"}));
   cmd->add_option("--tolerance", args->settings.tolerance, "Largest error as a fraction of the peak")

@@ -52,8 +52,8 @@ Library (attributes version: str, version_number: int (major<<16|minor<<8|patch)
     lobe_name(lobe) -> str, default_exponents() -> tuple, roughness_to_exponent(r),
     exponent_to_roughness(n), mirror_exponent(): the lobes' facts from the core (lobe.h).
     reusable_maps(out_dir, source_hash, lobes) -> list[bool]
-        per lobe: out_dir/manifest.json has this source hash, lists the lobe and its file
-        exists.
+        per lobe: out_dir/manifest.json has this source hash, lists the lobe made for the
+        bilinear reader and its file exists (the C ABI asks for bilinear maps only).
     catcher_ratio(analysis, points, normal=(0, 0, 1), spheres=(), boxes=(),
                   sun_samples=64, env_samples=256, occlusion_distance=inf, seed=0,
                   plane_point=None, progress=None) -> list of (r, g, b)

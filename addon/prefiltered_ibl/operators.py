@@ -431,6 +431,11 @@ class PREFILTEREDIBL_OT_cancel(bpy.types.Operator):
         job = running_job()
         if job is not None:
             job.cancel()
+            if job.done:
+                # its operator is gone without storing the results (an exception in modal()
+                # drops the handler without cancel()): free the slot rather than grey out
+                # every button until Blender restarts
+                _running["job"] = None
         return {"FINISHED"}
 
 

@@ -988,14 +988,23 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         height = e.get("height")
         pad = e.get("rows_across_each_pole")
         pkey = ("polar", key)
-        cubic = e.get("reader") == "cubic" and isinstance(height, int) and height >= 2 and isinstance(pad, int)
+        cubic = e.get("reader") == "cubic"
+        if cubic and not (isinstance(height, int) and height >= 2 and isinstance(pad, int) and pad >= 0):
+            # read any other way, a file of coefficients would show as a sharpened map
+            raise ValueError("%s: the manifest says it holds cubic B-spline coefficients but gives no "
+                             "valid height and rows_across_each_pole; run Prefilter again" % path)
         if cubic and pkey not in polar_cache:
             polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
         if cubic:
             theta, horizontal = polar_cache[pkey]
-            return _cubic_lookup(nodes, links, theta, horizontal, height, pad, y,
-                                 lambda v: env_node(path, v, y, label, texture_mapping=False,
-                                                    interpolation="Cubic")).outputs["Color"]
+
+            def cubic_env(v):
+                n = env_node(path, v, y, label, texture_mapping=False, interpolation="Cubic")
+                if n.image is not None and tuple(n.image.size)[1:] not in ((height + 2 * pad,), (0,)):
+                    raise ValueError("%s: %d rows, but the manifest says %d (%d and %d across the poles); "
+                                     "run Prefilter again" % (path, n.image.size[1], height + 2 * pad, height, pad))
+                return n
+            return _cubic_lookup(nodes, links, theta, horizontal, height, pad, y, cubic_env).outputs["Color"]
         means = (e.get("first_row_mean"), e.get("last_row_mean"))
         if not isinstance(height, int) or height < 2 or not all(
                 isinstance(m, (list, tuple)) and len(m) == 3 for m in means):

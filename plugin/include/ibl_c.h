@@ -67,7 +67,10 @@ extern "C" {
 #endif
 
 /* ---------------------------------------------------------------------------------------
- * Version. A different major version is a different ABI; minor versions only add. */
+ * Version. A different major version is a different ABI. Minor versions add functions, and in
+ * 0.x they may also add fields at the end of settings structs (0.2: ibl_write_settings.reuse;
+ * 0.4: ibl_prefilter_settings.reader), which the caller allocates: build against the header
+ * of the minor version you load, and check ibl_version() (the addon requires its minor). */
 
 #define IBL_C_VERSION_MAJOR 0
 #define IBL_C_VERSION_MINOR 4
@@ -308,8 +311,8 @@ typedef enum ibl_method {
 
 typedef enum ibl_reader {
   IBL_READER_BILINEAR = 0, /* the samples, read linearly (Environment Texture, POV-Ray) */
-  IBL_READER_CUBIC = 1     /* files hold cubic B-spline coefficients, width x (height + 4):
-                              Blender's Image Texture "Cubic" (ibl/bspline_map.h) */
+  IBL_READER_CUBIC = 1     /* files hold cubic B-spline coefficients, width x (height + 4),
+                              for Blender's "Cubic" interpolation (ibl/bspline_map.h) */
 } ibl_reader;
 
 typedef struct ibl_prefilter_settings {

@@ -1,6 +1,7 @@
 // A map for a reader that weighs a 4 x 4 footprint by the uniform cubic B-spline: Blender's
-// Image Texture with "Cubic" interpolation, in Cycles (kernel_tex_image_interp_bicubic) and
-// in EEVEE (the GLSL's B-spline of four bilinear fetches) alike. That spline smooths: it
+// "Cubic" interpolation of Image and Environment Textures, in Cycles
+// (kernel_tex_image_interp_bicubic) and in EEVEE (the GLSL's B-spline of four bilinear
+// fetches) alike. That spline smooths: it
 // does not pass through the texels, so a map of samples read this way erred 1.3-1.5x more
 // than bilinear (docs/speed.md). Stored as the spline's interpolation coefficients instead
 // (Unser, Aldroubi & Eden 1991, "Fast B-spline transforms for continuous image
@@ -56,8 +57,8 @@ class BsplineMap {
 // [0, 1) past the second of them: ((1-t)^3, 3t^3 - 6t^2 + 4, -3t^3 + 3t^2 + 3t + 1, t^3) / 6.
 void bspline_weights(double t, double w[4]);
 
-// Periodic interpolation coefficients of one line of n samples (stride apart, 3 channels
-// each), in place: the causal and anticausal recursions of the pole z = sqrt(3) - 2, each
+// Periodic interpolation coefficients of one line of n samples of one channel, contiguous,
+// in place: the causal and anticausal recursions of the pole z = sqrt(3) - 2, each
 // started by the periodic sum (Unser et al. 1991, eq. 2.5 made periodic).
 void bspline_line_coefficients(double* line, int n);
 

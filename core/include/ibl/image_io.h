@@ -26,6 +26,9 @@ struct LoadOptions {
   bool any_aspect = false;
   // How the file's pixels map to directions. Files we write are always Blender's.
   Convention convention = Convention::kBlender;
+  // Keep negative values (signed data: a cubic map's B-spline coefficients dip below 0 beside
+  // a sharp peak, bspline_map.h) instead of clamping them to 0 and counting them.
+  bool keep_negative = false;
 };
 
 struct LoadReport {

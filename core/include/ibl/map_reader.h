@@ -3,7 +3,8 @@
 //   bilinear: the samples blended linearly (EnvMap::lookup: the core's tracer, Blender's
 //             Environment Texture "Linear", POV-Ray's interpolate 2);
 //   cubic:    the uniform cubic B-spline of interpolation coefficients (bspline_map.h:
-//             Blender's Image Texture "Cubic" in Cycles and EEVEE), which meets the same
+//             Blender's "Cubic" interpolation in Cycles and EEVEE, which the addon's node
+//             group asks of an Environment Texture), which meets the same
 //             error at a quarter to an eighth of the texels (issue 16).
 #pragma once
 

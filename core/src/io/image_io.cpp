@@ -290,7 +290,7 @@ void convert_values(const std::string& path, const float* in, int used, const Lo
       v = 0.0f;
     } else if (std::fpclassify(v) == FP_SUBNORMAL) {
       v = 0.0f;  // below 1.2e-38: no light, and subnormal arithmetic is slow and underflows
-    } else if (v < 0.0f) {
+    } else if (v < 0.0f && !options.keep_negative) {
       ++negative;
       v = 0.0f;
     } else if (report.srgb_decoded) {

@@ -675,7 +675,9 @@ std::vector<PrefilteredMap> prefilter(EnvMap source, const std::vector<Lobe>& lo
   // No automatic width makes a map over the pixel budget either (width x width/2 texels).
   const int budget_width = static_cast<int>(std::min<double>(
       65536.0, std::floor(std::sqrt(2.0 * static_cast<double>(std::max<std::int64_t>(settings.max_pixels, 512))))));
-  const int max_width = std::min(settings.max_width, budget_width);
+  // The cubic reader pairs column x with x + W/2: its widths are even (4 at least).
+  const int max_width = settings.reader == Reader::kCubic ? std::max(4, std::min(settings.max_width, budget_width) & ~1)
+                                                          : std::min(settings.max_width, budget_width);
   // A source's resolution is that of its coarser axis: a 2:1 map as fine as its rows is
   // 2 x height wide (a 4097 x 1 strip, loaded with any_aspect, holds no more than a 2 x 1 map
   // and made 8194-wide outputs).

@@ -44,9 +44,11 @@ bool same_lobe(const Lobe& a, const Lobe& b) {
 // under the name the writer gives it (so a hand-edited manifest cannot point elsewhere).
 // Its reader must be the one asked for: a cubic map's file holds spline coefficients, which a
 // bilinear reader would show as a sharpened map, and a bilinear map read by the spline blurs.
+// The mirror, the source itself, is bilinear for every reader (prefilter.h).
 bool entry_usable(const ManifestMap& mm, const std::string& dir, const Lobe& lobe, Reader reader) {
   std::error_code ec;
-  if (!same_lobe(mm.lobe, lobe) || mm.reader != reader || !fs::is_regular_file(mm.path, ec) ||
+  const Reader made_for = lobe.kind == Lobe::Kind::kMirror ? Reader::kBilinear : reader;
+  if (!same_lobe(mm.lobe, lobe) || mm.reader != made_for || !fs::is_regular_file(mm.path, ec) ||
       mm.file != fs::path(prefilter_map_path(dir, lobe)).filename().string()) {
     return false;
   }
@@ -388,7 +390,7 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
           return mm.path == f;
         });
         const auto other = std::find_if(old.maps.begin(), old.maps.end(), [&](const ManifestMap& mm) {
-          return mm.path == f && mm.reader != settings.reader;
+          return mm.path == f && mm.lobe.kind != Lobe::Kind::kMirror && mm.reader != settings.reader;
         });
         const std::string why =
             matched && other != old.maps.end()
@@ -443,8 +445,10 @@ PrefilterFolderResult prefilter_into_folder(EnvMap map, const std::vector<Lobe>&
   if (options.read_reused) {
     for (std::size_t i = 0; i < lobes.size(); ++i) {
       if (!out.reused[i]) continue;
-      out.maps[i].map = load_envmap(out.paths[i]).map;
       const AccuracyReport& r = out.maps[i].report;
+      LoadOptions load;
+      load.keep_negative = r.reader == Reader::kCubic;  // coefficients are signed
+      out.maps[i].map = load_envmap(out.paths[i], load).map;
       if (r.reader == Reader::kCubic) {
         // the samples again, from the coefficients the file holds
         try {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "ibl/bspline_map.h"
 #include "ibl/content_hash.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
@@ -160,6 +161,47 @@ TEST(PrefilterFolder, RefusesToReplaceWhatItDoesNotReuse) {
   // A lobe twice or none: refused.
   EXPECT_EQ(code_of([&] { fx.run(dir, {}); }), ErrorCode::kInvalidArgument);
   EXPECT_EQ(code_of([&] { fx.run(dir, {Lobe::phong(4), Lobe::phong(4)}); }), ErrorCode::kInvalidArgument);
+}
+
+// The cubic reader's files hold signed coefficients: a reused map reads back as the samples it
+// was made as (no clamping of the negative coefficients beside a sharp spot), the mirror stays
+// reusable (bilinear for every reader), and maps of one reader are refused for the other.
+TEST(PrefilterFolder, CubicMapsReuseAsTheirSamples) {
+  Fixture fx;
+  // a small bright spot: its narrow lobe's spline coefficients dip below 0 around it
+  for (int y = 14; y < 16; ++y)
+    for (int x = 20; x < 22; ++x) fx.sky.set(x, y, Rgb(400.0f, 380.0f, 350.0f));
+  fx.source.hash = map_content_hash(fx.sky);
+  fx.settings.reader = Reader::kCubic;
+  fx.settings.width = 64;
+  const std::string dir = fresh_dir("cubic");
+  const std::vector<Lobe> lobes{Lobe::phong(512), Lobe::mirror()};
+  const PrefilterFolderResult first = fx.run(dir, lobes);
+  EXPECT_EQ(first.made_count(), 2u);
+  LoadOptions raw;
+  raw.keep_negative = true;
+  const EnvMap file = load_envmap(first.paths[0], raw).map;
+  ASSERT_EQ(file.height(), 32 + 2 * BsplineMap::kPadRows);
+  float lowest = 0;
+  for (std::size_t i = 0; i < 3 * file.texel_count(); ++i) lowest = std::min(lowest, file.data()[i]);
+  EXPECT_LT(lowest, 0.0f) << "the case no longer has negative coefficients";
+  const PrefilterFolderResult again = fx.run(dir, lobes);  // no overwrite: must reuse both
+  EXPECT_EQ(again.reused, (std::vector<bool>{true, true}));
+  const EnvMap& made = first.maps[0].map;
+  const EnvMap& back = again.maps[0].map;
+  ASSERT_EQ(back.width(), made.width());
+  ASSERT_EQ(back.height(), made.height());
+  double worst = 0, peak = 0;
+  for (int y = 0; y < made.height(); ++y) {
+    for (int x = 0; x < made.width(); ++x) {
+      worst = std::max(worst, std::fabs(double(luminance(back.at(x, y))) - luminance(made.at(x, y))));
+      peak = std::max(peak, double(luminance(made.at(x, y))));
+    }
+  }
+  EXPECT_LT(worst, 1e-3 * peak);
+  PrefilterSettings bilinear = fx.settings;
+  bilinear.reader = Reader::kBilinear;
+  EXPECT_EQ(code_of([&] { prefilter_into_folder(fx.sky, lobes, bilinear, dir, fx.source, {}); }), ErrorCode::kFileExists);
 }
 
 TEST(PrefilterFolder, ACorruptManifestMeansMakeAgainNotAnError) {

@@ -188,6 +188,20 @@ TEST(Prefilter, AutoKeepsTheCoarserMapWhenTheFinerMeasuresNoBetter) {
   EXPECT_EQ(got.report.measured_max, best);
 }
 
+TEST(Prefilter, CubicReaderKeepsAutoWidthsEven) {
+  // an odd cap (the C ABI takes any max_width >= 2, and a pixel budget gives odd ones too):
+  // the spline pairs column x with x + W/2, so auto must stay even rather than fail late
+  PrefilterSettings s;
+  s.reader = Reader::kCubic;
+  s.max_width = 47;
+  s.probes = 16;
+  const PrefilteredMap m = prefilter(make_sky(64, 32), {Lobe::phong(2048)}, s).front();
+  EXPECT_EQ(m.report.width % 2, 0) << m.report.width;
+  EXPECT_LE(m.report.width, 47);
+  s.width = 33;
+  EXPECT_THROW(prefilter(make_sky(64, 32), {Lobe::phong(64)}, s), Error);
+}
+
 TEST(Prefilter, RejectsAbsurdSettings) {
   const EnvMap m(16, 8);
   PrefilterSettings s;
