@@ -40,6 +40,7 @@ struct LoadReport {
   std::int64_t nonfinite_count = 0;  // NaN or Inf values replaced by 0
   std::int64_t negative_count = 0;   // negative values clamped to 0
   std::vector<std::string> warnings; // e.g. an aspect other than 2:1
+  std::string layout;          // the file's "ibl:layout" ("" for plain samples)
 };
 
 struct LoadedMap {
@@ -89,7 +90,13 @@ struct SaveOptions {
   PixelType pixel_type = PixelType::kFloat;
   // An existing file is never replaced unless this is set (kFileExists otherwise).
   bool overwrite = false;
+  // Written as the EXR attribute "ibl:layout" when not empty: kBsplineLayout for a cubic
+  // map's coefficients, so a reader of the bare file is told (LoadReport::layout).
+  std::string layout;
 };
+
+// "ibl:layout" of a file of cubic B-spline coefficients (bspline_map.h).
+constexpr const char* kBsplineLayout = "cubic-bspline-coefficients";
 
 // Writes .exr or .hdr, atomically: the pixels go to a temporary file in the same folder,
 // which is then renamed (overwrite) or hard-linked without replacing (no overwrite) to

@@ -404,6 +404,13 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   const ChannelPlan plan = plan_channels(spec);
   EnvMap map = read_pixels(path, *in, plan, options);
   report.srgb_decoded = is_srgb_encoded(spec);
+  report.layout = spec.get_string_attribute("ibl:layout");
+  if (report.layout == kBsplineLayout && !options.keep_negative) {
+    report.warnings.push_back(quoted(path) + ": holds cubic B-spline coefficients with two rows across "
+                              "each pole (made for the cubic reader), not samples: "
+                              "read as a map it is sharpened and its negative values are clamped; read it "
+                              "through its spline (its manifest's reader) or make it with --reader bilinear");
+  }
   convert_values(path, map.data(), plan.used, options, map, report);
   result.map = std::move(map);
   return result;
@@ -472,6 +479,7 @@ void write_envmap(AtomicFile& file, const EnvMap& map, const SaveOptions& option
   if (ext == ".exr") spec.attribute("compression", "piz");
   spec.attribute("oiio:ColorSpace", "Linear");
   spec.attribute("ibl:convention", convention_name(map.convention()));
+  if (!options.layout.empty()) spec.attribute("ibl:layout", options.layout);
 
   write_image(file, spec, OIIO::TypeDesc::FLOAT, px);
 }

@@ -279,7 +279,9 @@ std::vector<std::string> write_set(const std::string& dir, const std::vector<Pre
     if (maps[i].report.reader == Reader::kCubic) {
       EnvMap coefficients = BsplineMap(maps[i].map).coefficients();
       if (options.pixel_type == PixelType::kFloat) round_mantissa(coefficients, stored_mantissa_bits(maps[i].lobe, options));
-      write_envmap(file, coefficients, save);
+      SaveOptions marked = save;
+      marked.layout = kBsplineLayout;
+      write_envmap(file, coefficients, marked);
     } else {
       write_envmap(file, maps[i].map, save);
     }

@@ -185,6 +185,13 @@ TEST(PrefilterFolder, CubicMapsReuseAsTheirSamples) {
   float lowest = 0;
   for (std::size_t i = 0; i < 3 * file.texel_count(); ++i) lowest = std::min(lowest, file.data()[i]);
   EXPECT_LT(lowest, 0.0f) << "the case no longer has negative coefficients";
+  // the bare file says what it holds, and a plain load warns
+  const LoadedMap plain = load_envmap(first.paths[0]);
+  EXPECT_EQ(plain.report.layout, kBsplineLayout);
+  EXPECT_TRUE(std::any_of(plain.report.warnings.begin(), plain.report.warnings.end(), [](const std::string& w) {
+    return w.find("cubic B-spline coefficients") != std::string::npos;
+  }));
+  EXPECT_EQ(load_envmap(first.paths[1]).report.layout, "");  // the mirror: samples
   const PrefilterFolderResult again = fx.run(dir, lobes);  // no overwrite: must reuse both
   EXPECT_EQ(again.reused, (std::vector<bool>{true, true}));
   const EnvMap& made = first.maps[0].map;
