@@ -810,6 +810,25 @@ def _polar(nodes, links, vector, y):
     return theta.outputs[0], h.outputs["Vector"]
 
 
+def _direction_at(nodes, links, h, t, x0, y):
+    """The unit direction h sin t + Z cos t: polar angle t (a socket) from +Z at the azimuth of
+    the unit horizontal h."""
+    sn = _math(nodes, "SINE", None, None, (x0, y))
+    links.new(t, sn.inputs[0])
+    cs = _math(nodes, "COSINE", None, None, (x0, y - 40))
+    links.new(t, cs.inputs[0])
+    hs = _vmath(nodes, "SCALE", (x0 + 100, y))
+    links.new(h, hs.inputs[0])
+    links.new(sn.outputs[0], hs.inputs["Scale"])
+    zc = nodes.new("ShaderNodeCombineXYZ")
+    zc.location = (x0 + 100, y - 40)
+    links.new(cs.outputs[0], zc.inputs["Z"])
+    d = _vmath(nodes, "ADD", (x0 + 200, y))
+    links.new(hs.outputs["Vector"], d.inputs[0])
+    links.new(zc.outputs["Vector"], d.inputs[1])
+    return d.outputs["Vector"]
+
+
 def _pole_safe_lookup(nodes, links, theta, h, height, means, y, make_env):
     """A map of `height` rows read as the core's EnvMap::lookup reads it (envmap.h).
 
@@ -828,20 +847,7 @@ def _pole_safe_lookup(nodes, links, theta, h, height, means, y, make_env):
     links.new(theta, lo.inputs[0])
     tc = _math(nodes, "MINIMUM", None, math.pi - half, (x0 + 100, y))
     links.new(lo.outputs[0], tc.inputs[0])
-    sn = _math(nodes, "SINE", None, None, (x0 + 200, y))
-    links.new(tc.outputs[0], sn.inputs[0])
-    cs = _math(nodes, "COSINE", None, None, (x0 + 200, y - 40))
-    links.new(tc.outputs[0], cs.inputs[0])
-    hs = _vmath(nodes, "SCALE", (x0 + 300, y))
-    links.new(h, hs.inputs[0])
-    links.new(sn.outputs[0], hs.inputs["Scale"])
-    zc = nodes.new("ShaderNodeCombineXYZ")
-    zc.location = (x0 + 300, y - 40)
-    links.new(cs.outputs[0], zc.inputs["Z"])
-    dc = _vmath(nodes, "ADD", (x0 + 400, y))
-    links.new(hs.outputs["Vector"], dc.inputs[0])
-    links.new(zc.outputs["Vector"], dc.inputs[1])
-    texture = make_env(dc.outputs["Vector"]).outputs["Color"]
+    texture = make_env(_direction_at(nodes, links, h, tc.outputs[0], x0 + 200, y)).outputs["Color"]
     k = 2.0 * height / math.pi
     b_top = _math(nodes, "MULTIPLY", None, k, (x0 + 500, y - 80), use_clamp=True)
     links.new(theta, b_top.inputs[0])
@@ -892,20 +898,7 @@ def _cubic_lookup(nodes, links, theta, h, height, pad, y, make_env):
     tp = _math(nodes, "MULTIPLY_ADD", None, height / rows, (-550, y - 380))
     tp.inputs[2].default_value = pad * math.pi / rows
     links.new(theta, tp.inputs[0])
-    sn = _math(nodes, "SINE", None, None, (-450, y - 360))
-    links.new(tp.outputs[0], sn.inputs[0])
-    cs = _math(nodes, "COSINE", None, None, (-450, y - 400))
-    links.new(tp.outputs[0], cs.inputs[0])
-    hs = _vmath(nodes, "SCALE", (-350, y - 360))
-    links.new(h, hs.inputs[0])
-    links.new(sn.outputs[0], hs.inputs["Scale"])
-    zc = nodes.new("ShaderNodeCombineXYZ")
-    zc.location = (-350, y - 400)
-    links.new(cs.outputs[0], zc.inputs["Z"])
-    d = _vmath(nodes, "ADD", (-250, y - 380))
-    links.new(hs.outputs["Vector"], d.inputs[0])
-    links.new(zc.outputs["Vector"], d.inputs[1])
-    return make_env(d.outputs["Vector"])
+    return make_env(_direction_at(nodes, links, h, tp.outputs[0], -450, y - 360))
 
 
 def _group_interface(group):
@@ -976,9 +969,11 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
 
     polar_cache = {}
 
-    def mapped(vector, key, y):
-        if key not in polar_cache:  # shared by the maps read along the same vector
-            polar_cache[key] = _explicit_tex_mapping(nodes, links, vector, tex_stage, y)
+    def polar(vector, key, y):
+        """(theta, h) of `vector` through the texture's mapping, shared by the maps read along
+        the same vector."""
+        if key not in polar_cache:
+            polar_cache[key] = _polar(nodes, links, _explicit_tex_mapping(nodes, links, vector, tex_stage, y), y)
         return polar_cache[key]
 
     def lookup(path, vector, key, y, label):
@@ -987,16 +982,13 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         e = (entries or {}).get(label) or {}
         height = e.get("height")
         pad = e.get("rows_across_each_pole")
-        pkey = ("polar", key)
         cubic = e.get("reader") == "cubic"
         if cubic and not (isinstance(height, int) and height >= 2 and isinstance(pad, int) and pad >= 0):
             # read any other way, a file of coefficients would show as a sharpened map
             raise ValueError("%s: the manifest says it holds cubic B-spline coefficients but gives no "
                              "valid height and rows_across_each_pole; run Prefilter again" % path)
-        if cubic and pkey not in polar_cache:
-            polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
         if cubic:
-            theta, horizontal = polar_cache[pkey]
+            theta, horizontal = polar(vector, key, y)
 
             def cubic_env(v):
                 n = env_node(path, v, y, label, texture_mapping=False, interpolation="Cubic")
@@ -1009,9 +1001,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         if not isinstance(height, int) or height < 2 or not all(
                 isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
             return env_node(path, vector, y, label).outputs["Color"]
-        if pkey not in polar_cache:
-            polar_cache[pkey] = _polar(nodes, links, mapped(vector, key, y), y)
-        theta, horizontal = polar_cache[pkey]
+        theta, horizontal = polar(vector, key, y)
         return _pole_safe_lookup(nodes, links, theta, horizontal, height, means, y,
                                  lambda v: env_node(path, v, y, label, texture_mapping=False))
 
