@@ -18,8 +18,12 @@ bool ProgressTracker::advance(long long units) {
   // Only one thread reports at a time; the others carry on without waiting.
   std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock()) return true;
-  next_report_.store(done + step_, std::memory_order_relaxed);
-  const double fraction = std::min(1.0, static_cast<double>(done) / static_cast<double>(total_));
+  // The count read again under the lock: a thread that added earlier but took the lock later
+  // would otherwise report its older, smaller count after a newer one (the progress went
+  // back, 0.3008 then 0.2953, in Prefilter.CancelDuringTheCheck under load).
+  const long long now = std::max(done, done_.load(std::memory_order_relaxed));
+  next_report_.store(now + step_, std::memory_order_relaxed);
+  const double fraction = std::min(1.0, static_cast<double>(now) / static_cast<double>(total_));
   if (!fn_(fraction)) {
     cancelled_.store(true);
     return false;
