@@ -34,6 +34,7 @@ struct PrefilterArgs {
   std::string convention;
   std::string output;
   std::string exponents = default_exponent_list();
+  std::string roughness;
   std::string method = "auto";
   std::string reader = "bilinear";
   bool force = false;
@@ -44,9 +45,11 @@ struct PrefilterArgs {
   MapSourceOptions map;
 };
 
-std::vector<ibl::Lobe> parse_lobes(const std::string& list) {
+// Diffuse, then the Phong lobes of --exponents ("none" for none), then the GGX lobes of
+// --roughness.
+std::vector<ibl::Lobe> parse_lobes(const std::string& list, const std::string& roughness) {
   std::vector<ibl::Lobe> lobes{ibl::Lobe::diffuse()};
-  std::stringstream ss(list);
+  std::stringstream ss(list == "none" ? std::string() : list);
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
@@ -66,6 +69,20 @@ std::vector<ibl::Lobe> parse_lobes(const std::string& list) {
       throw ibl::Error(e.code(), std::string("--exponents: ") + e.what());
     }
   }
+  std::stringstream rs(roughness);
+  while (std::getline(rs, item, ',')) {
+    if (item.empty()) continue;
+    char* end = nullptr;
+    const double r = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || *end != '\0') {
+      throw ibl::Error(ibl::ErrorCode::kInvalidArgument, "--roughness: '" + item + "' is not a number");
+    }
+    try {
+      lobes.push_back(ibl::Lobe::ggx(r));
+    } catch (const ibl::Error& e) {
+      throw ibl::Error(e.code(), std::string("--roughness: ") + e.what());
+    }
+  }
   return lobes;
 }
 
@@ -76,7 +93,7 @@ void run_prefilter(PrefilterArgs& a) {
   a.settings.reader = ibl::parse_reader(a.reader);
   a.settings.verify = !a.no_verify;
   a.settings.max_pixels = opt.load.max_pixels;  // the same budget for the maps it writes
-  const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents);
+  const std::vector<ibl::Lobe> lobes = parse_lobes(a.exponents, a.roughness);
 
   ibl::LoadedMap loaded = load_map_source(a.source, opt);
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -134,11 +151,14 @@ void run_prefilter(PrefilterArgs& a) {
 
 void add_prefilter_command(CLI::App& app) {
   auto args = std::make_shared<PrefilterArgs>();
-  CLI::App* cmd = app.add_subcommand("prefilter", "Write diffuse and Phong maps with an accuracy report");
+  CLI::App* cmd = app.add_subcommand("prefilter", "Write diffuse, Phong and GGX maps with an accuracy report");
   cmd->add_option("map", args->source, "An .hdr/.exr/LDR file, or builtin:sky")->required();
   cmd->add_option("-o,--output", args->output, "Output folder")->required();
-  cmd->add_option("--exponents", args->exponents, "Phong exponents (and 'mirror'), comma separated")
+  cmd->add_option("--exponents", args->exponents, "Phong exponents (and 'mirror'), comma separated; 'none' for none")
       ->default_val(args->exponents);
+  cmd->add_option("--roughness", args->roughness,
+                  "GGX roughness levels (Principled BSDF roughness, 0.02-1), comma separated: the split sum's "
+                  "prefiltered radiance, n = v = r (Karis 2013)");
   cmd->add_option("--method", args->method, "auto, exact, pyramid, sh or sampled")->default_val("auto");
   cmd->add_option("--reader", args->reader,
                   "How the maps will be read: bilinear (samples; POV-Ray, the tracer, Blender's Environment "

@@ -66,7 +66,7 @@ double CheckReference::at(const Vec3& dir) const {
     t.push_back(c);
     lum.push_back(point_lum_[i]);
   }
-  if (lobe_.kind != Lobe::Kind::kDiffuse) kernel_power_in_place(t.data(), static_cast<int>(t.size()), lobe_.exponent);
+  if (lobe_.kind != Lobe::Kind::kDiffuse) lobe_.shape_in_place(t.data(), static_cast<int>(t.size()));
   double spots = 0;
   for (std::size_t i = 0; i < t.size(); ++i) spots += t[i] * lum[i];
   return level.weight > 0.0 ? (level.acc + spots) / level.weight : 0.0;

@@ -64,6 +64,7 @@ double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r
   const double phi_r = std::atan2(r.y, r.x);
   const double dphi = kTwoPi / w;
   const bool blender = c == Convention::kBlender;
+  const double t_sub = detail::subsample_cos(lobe);
   double weight_sum = 0;
   for (int y = 0; y < h; ++y) {
     const double theta = kPi * (y + 0.5) / h;
@@ -76,7 +77,7 @@ double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r
     double row_weight = 0;
     for (int i = 0, x = run.first; i < run.count; ++i, x = x + 1 == w ? 0 : x + 1) {
       const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
-      const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega);
+      const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega, t_sub);
       if (k <= 0.0) continue;
       f(x, y, k);
       row_weight += k;
@@ -118,6 +119,18 @@ double kernel_weight_sum_at(int width, int height, Convention convention, const 
   if (m == 0) return 1.0;
   const double t_c = detail::support_cos(lobe, fraction, m, width, height);
   return visit_support(width, height, convention, lobe, dir.normalized(), t_c, m, [](int, int, double) {});
+}
+
+double kernel_weight_sum_near(int width, int height, Convention convention, const Lobe& lobe,
+                              const std::function<double(double)>& keep, double t_c, const Vec3& dir) {
+  const int m = subsamples_for(lobe, height);
+  if (m == 0) return 1.0;
+  const Vec3 r = dir.normalized();
+  double sum = 0;
+  visit_support(width, height, convention, lobe, r, t_c, m, [&](int x, int y, double k) {
+    sum += k * keep(texel_direction(convention, width, height, x, y).dot(r));
+  });
+  return sum;
 }
 
 LuminanceTable::LuminanceTable(const EnvMap& src, double neglect)
@@ -204,7 +217,7 @@ ExactLuminanceSums exact_luminance_sums(const LuminanceTable& table, const Lobe&
       n += len;
       left -= len;
     }
-    if (!diffuse) kernel_power_in_place(tk.data(), n, lobe.exponent);
+    if (!diffuse) lobe.shape_in_place(tk.data(), n);
     // four partial sums, so the additions need not wait on each other (and may be vectorised
     // without reassociating one sum)
     double pa[4] = {0, 0, 0, 0}, pw[4] = {0, 0, 0, 0};
@@ -325,6 +338,7 @@ EnvMap convolve_exact(const EnvMap& src, const Lobe& lobe, int out_width, int ou
   ProgressTracker tracker(progress, out_height);
   const int ws = src.width(), hs = src.height();
   const int m = subsamples_for(lobe, hs);
+  const double t_sub = detail::subsample_cos(lobe);
 
   if (m == 0) {
     // A delta for this grid: each output texel reads the texel its centre falls in.
@@ -374,7 +388,7 @@ EnvMap convolve_exact(const EnvMap& src, const Lobe& lobe, int out_width, int ou
           double row_sum = 0;
           for (int j = j_lo; j <= j_hi; ++j) {
             const float wgt = static_cast<float>(texel_weight(
-                lobe, theta_s, kPi / hs, (j - centre) * dphi, dphi, cos_o, sin_o, m, omega));
+                lobe, theta_s, kPi / hs, (j - centre) * dphi, dphi, cos_o, sin_o, m, omega, t_sub));
             weights[static_cast<std::size_t>(j - j_lo)] = wgt;
             row_sum += wgt;
           }

@@ -12,6 +12,8 @@
 // quadrature of k alone would be off by percents.
 #pragma once
 
+#include <functional>
+
 #include "ibl/envmap.h"
 #include "ibl/lobe.h"
 #include "ibl/progress.h"
@@ -42,6 +44,11 @@ Rgb convolve_exact_at_fraction(const EnvMap& src, const Lobe& lobe, const Vec3& 
 // the poles (n = 2048 on a 512-wide map, issue 18), and an unnormalised spot sum erred by that.
 double kernel_weight_sum_at(int width, int height, Convention convention, const Lobe& lobe,
                             double fraction, const Vec3& dir);
+// The same sum with each texel's weight times keep(t) (t: the cosine from dir to the texel's
+// centre), over the cone cos t_c, where keep must have fallen to 0: the near part of the
+// spots' two scales (spots.cpp), which adds the rest in closed form.
+double kernel_weight_sum_near(int width, int height, Convention convention, const Lobe& lobe,
+                              const std::function<double(double)>& keep, double t_c, const Vec3& dir);
 
 // What the accuracy check needs of a source map, computed once for all its probes: the
 // luminance of every texel (the check compares luminance, and the luminance of a sum is the

@@ -96,7 +96,7 @@ void set_row_means(const EnvMap& m, AccuracyReport& rep) {
 // so the truncated bands can move a value by at most that fraction of the residual's
 // amplitude, itself below the peak.
 int sh_bands_for(const Lobe& lobe, double tolerance) {
-  return phong_band_limit(lobe.exponent, std::clamp(0.25 * tolerance, 1e-6, 0.5));
+  return lobe.band_limit(std::clamp(0.25 * tolerance, 1e-6, 0.5), 2 * kShMaxBand);
 }
 
 // Bands beyond the source's row count hold nothing the texels can resolve (and the basis
@@ -242,7 +242,7 @@ double sh_truncation(Shared& shared, const Lobe& lobe, const ShFilter& kept, int
   shared.hints.clear();
   if (tail_band <= bands || shared.coeffs.max_band < tail_band) return 0.0;
   const int top = shared.coeffs.max_band;
-  const std::vector<double> full = phong_factors(lobe.exponent, top);
+  const std::vector<double> full = lobe.band_factors(top);
   const std::vector<double> held = sh_filter_factors(kept, top);
   ShFilter tail;
   tail.band_factors.assign(static_cast<std::size_t>(top) + 1, 0.0);
@@ -368,7 +368,7 @@ PrefilteredMap run_one(Shared& shared, const Lobe& lobe, Method method, int widt
       const bool fresh = shared.coeffs.max_band < tail_band;
       ensure_projection(shared, std::max(tail_band, shared.chain_bands), {});
       ShFilter filter;
-      filter.band_factors = phong_factors(lobe.exponent, shared.coeffs.max_band);
+      filter.band_factors = lobe.band_factors(shared.coeffs.max_band);
       for (std::size_t l = static_cast<std::size_t>(bands) + 1; l < filter.band_factors.size(); ++l) {
         filter.band_factors[l] = 0.0;
       }

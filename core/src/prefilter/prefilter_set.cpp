@@ -29,6 +29,7 @@ const char* kind_name(Lobe::Kind k) {
   switch (k) {
     case Lobe::Kind::kDiffuse: return "diffuse";
     case Lobe::Kind::kMirror: return "mirror";
+    case Lobe::Kind::kGgx: return "ggx";
     case Lobe::Kind::kPhong: break;
   }
   return "phong";
@@ -36,7 +37,9 @@ const char* kind_name(Lobe::Kind k) {
 
 bool same_lobe(const Lobe& a, const Lobe& b) {
   if (a.kind != b.kind) return false;
-  // Diffuse and mirror have fixed exponents; only a Phong lobe is defined by its own.
+  // Diffuse and mirror have fixed exponents; a Phong lobe is defined by its own, GGX by its
+  // roughness.
+  if (a.kind == Lobe::Kind::kGgx) return a.roughness == b.roughness;
   return a.kind != Lobe::Kind::kPhong || a.exponent == b.exponent;
 }
 
@@ -83,6 +86,7 @@ nlohmann::json map_json(const PrefilteredMap& pm, const std::string& file, const
   j["lobe"] = pm.lobe.name();
   j["kind"] = kind_name(pm.lobe.kind);
   if (pm.lobe.kind == Lobe::Kind::kPhong) j["exponent"] = pm.lobe.exponent;
+  if (pm.lobe.kind == Lobe::Kind::kGgx) j["roughness"] = pm.lobe.roughness;
   j["width"] = r.width;
   j["height"] = r.height;
   j["reader"] = reader_name(r.reader);
@@ -164,6 +168,11 @@ Lobe lobe_of(const nlohmann::json& m, const std::string& path) {
   const std::string kind = string_field(m, "kind", path);
   if (kind == "diffuse") return Lobe::diffuse();
   if (kind == "mirror") return Lobe::mirror();
+  if (kind == "ggx") {
+    const double r = number_field(m, "roughness", path);
+    if (!(r >= kMinGgxRoughness && r <= 1.0)) corrupt(path, "a GGX roughness outside [0.02, 1]");
+    return Lobe::ggx(r);
+  }
   if (kind != "phong") corrupt(path, "unknown lobe kind '" + kind + "'");
   const double n = number_field(m, "exponent", path);
   if (!(n >= 0)) corrupt(path, "a Phong exponent below 0");

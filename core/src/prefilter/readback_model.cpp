@@ -251,7 +251,7 @@ ReadbackPrediction predict_readback(const ReadbackModel& model, const Lobe& lobe
   const double merge = lobe.exponent < 4.0 ? 2.0 * texel : 0.5 * lobe.angular_radius();
   // Each cluster's power and E: the same for every peak, so kept for the map's own peak
   // after auto's width choice asked with an estimate.
-  const std::pair<double, int> key(lobe.exponent, width);
+  const std::pair<std::string, int> key(lobe.name(), width);
   auto found = model.cache.find(key);
   if (found == model.cache.end()) {
     std::vector<std::pair<double, double>> terms;

@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -85,9 +86,9 @@ struct ReadbackModel {
   Convention convention = Convention::kBlender;
   double residual_mean = 0;       // solid-angle mean luminance of the spot-free map
   Reader reader = Reader::kBilinear;  // how the maps will be read
-  // Per (exponent, width): each cluster's k(1) P and E(s) (predict_readback). Not
+  // Per (lobe name, width): each cluster's k(1) P and E(s) (predict_readback). Not
   // thread-safe: one prefilter call asks from its own thread.
-  mutable std::map<std::pair<double, int>, std::vector<std::pair<double, double>>> cache;
+  mutable std::map<std::pair<std::string, int>, std::vector<std::pair<double, double>>> cache;
 };
 
 // The model of a source and its spot split (the spots and the residual's mean): `residual`

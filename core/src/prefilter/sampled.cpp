@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ibl/error.h"
+#include "ibl/ggx.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
 
@@ -34,6 +35,23 @@ std::uint32_t texel_seed(std::uint32_t seed, int x, int y, int strategy) {
   h *= 0x2C1B3C6Du;
   h ^= h >> 12;
   return h;
+}
+
+// The lobe's own sampler, and its pdf over solid angle around the axis r:
+//   diffuse: cosine-weighted, pdf t / pi (= the kernel);
+//   Phong n: pdf (n + 1) / 2pi t^n (= the kernel);
+//   GGX: normals from D (n.h) about n = v = r, reflected (ggx.h), pdf D(h) / 4 (with n = v,
+//        v.h = n.h): the kernel D t / (4 N) is that pdf times t / N.
+Vec3 sample_lobe(const Lobe& lobe, const Vec3& r, const Vec2& u) {
+  switch (lobe.kind) {
+    case Lobe::Kind::kDiffuse: return sample_cosine_hemisphere(r, u);
+    case Lobe::Kind::kGgx: return sample_ggx_reflection(ggx_alpha(lobe.roughness), r, r, u);
+    default: return sample_phong_lobe(r, lobe.exponent, u);
+  }
+}
+double pdf_lobe(const Lobe& lobe, const Vec3& r, const Vec3& w) {
+  if (lobe.kind == Lobe::Kind::kGgx) return pdf_ggx_reflection(ggx_alpha(lobe.roughness), r, r, w);
+  return lobe.kernel(r.dot(w));
 }
 
 }  // namespace
@@ -79,29 +97,30 @@ EnvMap convolve_sampled(const std::vector<EnvMap>& pyramid, const EnvSampler& ma
           // holds the spot's energy while the map's pdf there says it is dark.)
           for (int i = 0; i < 2 * per_replica; ++i) {
             const Vec2 u = sobol_2d(static_cast<std::uint32_t>(i), seed_lobe);
-            const Vec3 w = lobe.kind == Lobe::Kind::kDiffuse ? sample_cosine_hemisphere(r, u)
-                                                             : sample_phong_lobe(r, lobe.exponent, u);
-            const double p_lobe = lobe.kernel(r.dot(w));
-            if (!(p_lobe > 0.0)) continue;
+            const Vec3 w = sample_lobe(lobe, r, u);
+            const double p_lobe = pdf_lobe(lobe, r, w);
+            const double k_val = lobe.kernel(r.dot(w));
+            if (!(p_lobe > 0.0) || !(k_val > 0.0)) continue;
             const double footprint = 1.0 / (n_total * p_lobe);
             const Rgb c = read_level(pyramid, 0.5 * std::log2(std::max(1.0, footprint / texel_omega)), w);
-            for (int k = 0; k < 3; ++k) a[k] += c[k];
-            wsum += 1.0;  // k / pdf = 1: the lobe is its own pdf
+            const double f = k_val / p_lobe;  // 1 for diffuse and Phong: the lobe is its own pdf
+            for (int k = 0; k < 3; ++k) a[k] += c[k] * f;
+            wsum += f;
           }
           continue;
         }
         for (int i = 0; i < per_replica; ++i) {
-          // Strategy 1: the lobe (cosine for diffuse, cos^n otherwise).
+          // Strategy 1: the lobe's sampler (sample_lobe). Balance heuristic: each sample of
+          // either strategy adds k / (p_lobe + p_map).
           {
             const Vec2 u = sobol_2d(static_cast<std::uint32_t>(i), seed_lobe);
-            const Vec3 w = lobe.kind == Lobe::Kind::kDiffuse ? sample_cosine_hemisphere(r, u)
-                                                             : sample_phong_lobe(r, lobe.exponent, u);
-            const double t = r.dot(w);
-            const double p_lobe = lobe.kernel(t);  // the normalised kernel is its own pdf
+            const Vec3 w = sample_lobe(lobe, r, u);
+            const double p_lobe = pdf_lobe(lobe, r, w);
+            const double k_val = lobe.kernel(r.dot(w));
             const double sum = p_lobe + map_sampler.pdf(w);
-            if (p_lobe > 0.0 && sum > 0.0) {
+            if (k_val > 0.0 && sum > 0.0) {
               const Rgb c = base.lookup_nearest(w);
-              const double f = p_lobe / sum;
+              const double f = k_val / sum;
               for (int k = 0; k < 3; ++k) a[k] += c[k] * f;
               wsum += f;
             }
@@ -110,7 +129,7 @@ EnvMap convolve_sampled(const std::vector<EnvMap>& pyramid, const EnvSampler& ma
           {
             const DirectionSample smp = map_sampler.sample(sobol_2d(static_cast<std::uint32_t>(i), seed_map));
             const double k_val = lobe.kernel(r.dot(smp.direction));
-            const double sum = k_val + smp.pdf;
+            const double sum = pdf_lobe(lobe, r, smp.direction) + smp.pdf;
             if (k_val > 0.0 && sum > 0.0) {
               const Rgb c = base.lookup_nearest(smp.direction);
               const double f = k_val / sum;

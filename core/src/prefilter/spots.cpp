@@ -13,6 +13,7 @@
 #include "prefilter/exact.h"
 #include "prefilter/kernel_power.h"
 #include "prefilter/texel_kernel.h"
+#include "prefilter/zonal.h"
 
 namespace ibl {
 
@@ -98,11 +99,34 @@ constexpr double kClusterCell = 1.0 / 16.0;
 // Rows of the clustering grid for `lobe` on a source of `sh` rows: the fewest rows whose
 // cells are at most kClusterCell of the lobe's radius, never more than the source's (then
 // every spot is its own point at its texel centre, which is the m = 1 texel sum exactly).
-int cluster_rows(const Lobe& lobe, int sh) {
-  const double cell = kClusterCell * lobe.angular_radius();
+int cluster_rows_for_cell(double cell, int sh) {
   const int rows = static_cast<int>(std::ceil(kPi / cell));
   return std::clamp(rows, 1, sh);
 }
+int cluster_rows(const Lobe& lobe, int sh) { return cluster_rows_for_cell(kClusterCell * lobe.angular_radius(), sh); }
+
+// Two scales for lobes whose tail is far wider than their peak (GGX: its weight falls as
+// alpha^2 / x^2, so the cone holding all but 1e-5 of a roughness 0.1 lobe is the hemisphere
+// while its peak is 0.8 degrees wide; summing every spot over it at every output texel took
+// 34 s for one 2048-wide map of sunrise.exr). The kernel is split by a smooth partition,
+//   k = k (1 - w) + k w,  w(t) = S((t_half - t) / (t_half - t_near)),  S(u) = u^2 (3 - 2u),
+// with t_near = cos(near), t_half = cos(near / 2) and near = kNearRadii lobe radii: the near
+// part is summed as before within the cone `near`; the far part k w is smooth on the scale
+// near / 2, so it is summed on a coarser grid (texels at most near / kFarTexels) from coarser
+// clusters (cells of near / 16: each cluster is at least near / 2 from where it is summed,
+// where the kernel bends on the scale of that distance) and read back bilinearly. Lobes
+// whose support is within twice `near` keep one scale.
+constexpr double kNearRadii = 8.0;
+constexpr double kFarTexels = 12.0;
+
+struct Partition {
+  double t_half = 1.0, t_near = 1.0;
+  // w(t): 0 inside the cone near / 2, 1 outside the cone near.
+  double far(double t) const {
+    const double u = std::clamp((t_half - t) / (t_half - t_near), 0.0, 1.0);
+    return u * u * (3.0 - 2.0 * u);
+  }
+};
 
 std::vector<PointSpot> point_spots(const std::vector<Spot>& spots, int sw, int sh, Convention c,
                                    int rows) {
@@ -165,6 +189,54 @@ SpotGeometry spot_geometry(const Spot& s, int w, int h, Convention c) {
   return g;
 }
 
+// The integral of the far part, int k w dw: the weight outside the cone `near` in closed form
+// plus 2 pi int k(t) w(t) dt over the partition's slope by 32 Gauss-Legendre points.
+double far_part_weight(const Lobe& lobe, const Partition& part) {
+  double sum = lobe.weight_outside(1.0 - part.t_near);
+  const GaussLegendreRule rule = gauss_legendre(32, part.t_near, part.t_half);
+  for (std::size_t i = 0; i < rule.nodes.size(); ++i) {
+    sum += kTwoPi * rule.weights[i] * lobe.kernel(rule.nodes[i]) * part.far(rule.nodes[i]);
+  }
+  return sum;
+}
+
+// The far part of two_scales (above): the spots clustered in cells of near / 16, each summed
+// as a point with the kernel k w (no discrete normalisation: the far part is wider than any
+// source texel) on a grid of texels at most near / kFarTexels wide and added to `out` by
+// bilinear reads of that grid, or directly where the output is no finer.
+void add_far_part(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
+                  const Partition& part, double near, const std::function<bool()>& keep_going) {
+  const std::vector<PointSpot> points =
+      point_spots(spots, sw, sh, out.convention(), cluster_rows_for_cell(near / 16.0, sh));
+  std::vector<Vec3> dirs;
+  for (const PointSpot& p : points) dirs.emplace_back(p.sin_t * std::cos(p.phi), p.sin_t * std::sin(p.phi), p.cos_t);
+  int wc = 16;
+  while (wc < out.width() && kTwoPi / wc > near / kFarTexels) wc *= 2;
+  const bool direct = wc >= out.width();
+  EnvMap coarse = direct ? EnvMap() : EnvMap(wc, std::max(1, wc / 2), out.convention());
+  EnvMap& grid = direct ? out : coarse;
+  for (int y0 = 0; y0 < grid.height(); y0 += 32) {
+    if (keep_going && !keep_going()) throw Error(ErrorCode::kCancelled, "cancelled by the progress callback");
+    tbb::parallel_for(y0, std::min(grid.height(), y0 + 32), [&](int y) {
+      for (int x = 0; x < grid.width(); ++x) {
+        const Vec3 o = grid.texel_direction(x, y);
+        double acc[3] = {0, 0, 0};
+        for (std::size_t j = 0; j < points.size(); ++j) {
+          const double t = o.dot(dirs[j]);
+          if (!(t > 0.0) || t > part.t_half) continue;
+          const double k = lobe.kernel(t) * part.far(t);
+          for (int c = 0; c < 3; ++c) acc[c] += k * points[j].power[c];
+        }
+        grid.set(x, y, grid.at(x, y) + Rgb(static_cast<float>(acc[0]), static_cast<float>(acc[1]), static_cast<float>(acc[2])));
+      }
+    });
+  }
+  if (direct) return;
+  tbb::parallel_for(0, out.height(), [&](int y) {
+    for (int x = 0; x < out.width(); ++x) out.set(x, y, out.at(x, y) + coarse.lookup(out.texel_direction(x, y)));
+  });
+}
+
 }  // namespace
 
 void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
@@ -175,10 +247,30 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
   }
   const int wo = out.width(), ho = out.height();
   const int m = std::max(1, detail::subsamples_for(lobe, sh));
+  const double t_sub = detail::subsample_cos(lobe);
   const bool blender = out.convention() == Convention::kBlender;
   const double omc = lobe.support_one_minus_cos(fraction);
-  const double support = std::acos(std::clamp(1.0 - omc, -1.0, 1.0));
+  const double full_support = std::acos(std::clamp(1.0 - omc, -1.0, 1.0));
+  const double near = kNearRadii * lobe.angular_radius();
+  const bool two_scales = full_support > 2.0 * near;
+  const double support = two_scales ? near : full_support;
+  Partition part;
+  if (two_scales) {
+    part.t_near = std::cos(near);
+    part.t_half = std::cos(0.5 * near);
+  }
   constexpr int kBand = 32;
+  if (two_scales) add_far_part(out, spots, sw, sh, lobe, part, near, keep_going);
+  // The exact sum's discrete kernel weight at an output direction (exact.h). With two scales,
+  // the texels of the near cone only, plus the weight outside it in closed form: the sum
+  // strays from the integral at the peak, not in the tail, and a hemisphere per output row
+  // took most of a roughness 0.1 map's time.
+  const double far_weight = two_scales ? far_part_weight(lobe, part) : 0.0;
+  const std::function<double(double)> near_keep = [&](double t) { return 1.0 - part.far(t); };
+  const auto weight_sum_at = [&](const Vec3& dir) {
+    if (!two_scales) return kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, dir);
+    return kernel_weight_sum_near(sw, sh, out.convention(), lobe, near_keep, part.t_near, dir) + far_weight;
+  };
 
   // Parallel over output rows: each row visits every spot whose cone reaches it. Bands of
   // 32 rows, so a cancel is seen between them (a full-resolution map with hundreds of spots
@@ -238,13 +330,13 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       point_cos.push_back(std::cos(p.phi));
       point_sin.push_back(std::sin(p.phi));
     }
-    // k(t) = k(1) max(0, t)^n for every lobe with spread (diffuse: n = 1).
+    // k(t) = k(1) shape(t) for every lobe with spread (Phong: max(0, t)^n; diffuse: n = 1).
     const double scale = lobe.kernel(1.0);
     for_rows([&](int yo) {
       const double theta_o = kPi * (yo + 0.5) / ho;
       const double cos_o = std::cos(theta_o), sin_o = std::sin(theta_o);
       std::vector<double> weight(static_cast<std::size_t>(phases), 0.0);
-      std::vector<double> ks;
+      std::vector<double> ks, ts;
       for (std::size_t j = 0; j < points.size(); ++j) {
         const PointSpot& p = points[j];
         const double half = detail::cone_half_width(cos_o, sin_o, p.cos_t, p.sin_t, t_c);
@@ -261,15 +353,20 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
           ks[static_cast<std::size_t>(i)] =
               a + bc * col_cos[static_cast<std::size_t>(x)] + bs * col_sin[static_cast<std::size_t>(x)];
         }
-        kernel_power_in_place(ks.data(), count, lobe.exponent);
+        if (two_scales) {
+          ts.assign(ks.begin(), ks.end());
+          lobe.shape_in_place(ks.data(), count);
+          for (int i = 0; i < count; ++i) ks[static_cast<std::size_t>(i)] *= 1.0 - part.far(ts[static_cast<std::size_t>(i)]);
+        } else {
+          lobe.shape_in_place(ks.data(), count);
+        }
         int phase = x0 % phases;
         for (int i = 0, x = x0; i < count; ++i) {
           const double k = scale * ks[static_cast<std::size_t>(i)];
           if (k > 0.0) {
             double& wsum = weight[static_cast<std::size_t>(phase)];
             if (wsum == 0.0) {
-              wsum = normalise ? kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo))
-                               : 1.0;
+              wsum = normalise ? weight_sum_at(out.texel_direction(x, yo)) : 1.0;
             }
             if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + p.power * static_cast<float>(k / wsum));
           }
@@ -298,12 +395,14 @@ void add_spots(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, cons
       const SpotGeometry g = spot_geometry(s, sw, sh, out.convention());
       for_columns(cos_o, sin_o, g.cos_t, g.sin_t, g.phi, t_c, [&](int x, double phi_o) {
         // The spot texel's kernel weight seen from output direction (theta_o, phi_o).
-        const double k = detail::texel_weight(lobe, g.theta, kPi / sh, g.phi - phi_o, kTwoPi / sw,
-                                              cos_o, sin_o, m, g.omega);
+        double k = detail::texel_weight(lobe, g.theta, kPi / sh, g.phi - phi_o, kTwoPi / sw,
+                                        cos_o, sin_o, m, g.omega, t_sub);
+        // The near part by the partition at the texel's centre, as add_far_part takes it.
+        if (two_scales) k *= 1.0 - part.far(cos_o * g.cos_t + sin_o * g.sin_t * std::cos(g.phi - phi_o));
         if (k <= 0.0) return;
         double& wsum = weight[static_cast<std::size_t>(x % phases)];
         if (wsum == 0.0) {
-          wsum = kernel_weight_sum_at(sw, sh, out.convention(), lobe, fraction, out.texel_direction(x, yo));
+          wsum = weight_sum_at(out.texel_direction(x, yo));
         }
         if (wsum > 0.0) out.set(x, yo, out.at(x, yo) + s.excess * static_cast<float>(k / wsum));
       });

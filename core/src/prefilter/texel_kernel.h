@@ -65,15 +65,23 @@ inline double support_cos(const Lobe& lobe, double fraction, int m, int width, i
   return std::cos(std::min(kPi, theta_c + diag));
 }
 
+// Sub-samples are needed only where the kernel bends within a texel: within 8 of the lobe's
+// radii of its axis. A Phong lobe's support ends before that (3.4 radii for a weight of 1e-5
+// outside it); a GGX lobe's tail reaches the horizon (ggx_kernel.h) and is smooth there, so
+// its texels beyond this cone are taken by their centres (sub-sampling the whole hemisphere
+// made the check of a roughness 0.1 map take 7 s).
+inline double subsample_cos(const Lobe& lobe) { return std::cos(std::min(kPi, 8.0 * lobe.angular_radius())); }
+
 // The kernel integrated over one texel: polar angle theta of its centre, height dtheta,
 // centre at azimuth dphi_c from the axis, width dphi, axis polar angle (cos_r, sin_r). With
-// m = 1 the centre value times the exact solid angle omega; else the sin-weighted mean of
-// m x m sub-samples times omega.
+// m = 1, or where the centre is at a cosine below t_sub from the axis (subsample_cos), the
+// centre value times the exact solid angle omega; else the sin-weighted mean of m x m
+// sub-samples times omega.
 inline double texel_weight(const Lobe& lobe, double theta, double dtheta, double dphi_c,
-                           double dphi, double cos_r, double sin_r, int m, double omega) {
-  if (m <= 1) {
-    return omega * lobe.kernel(std::cos(theta) * cos_r + std::sin(theta) * sin_r * std::cos(dphi_c));
-  }
+                           double dphi, double cos_r, double sin_r, int m, double omega,
+                           double t_sub) {
+  const double t_centre = std::cos(theta) * cos_r + std::sin(theta) * sin_r * std::cos(dphi_c);
+  if (m <= 1 || t_centre < t_sub) return omega * lobe.kernel(t_centre);
   double sum = 0, area = 0;
   for (int a = 0; a < m; ++a) {
     const double th = theta + ((a + 0.5) / m - 0.5) * dtheta;

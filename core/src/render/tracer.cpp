@@ -30,7 +30,7 @@ void Lighting::add_maps(std::vector<PrefilteredMap> maps) {
     report_names.push_back(pm.lobe.name());
     if (pm.lobe.kind == Lobe::Kind::kDiffuse) {
       diffuse = std::move(pm.map);
-    } else {
+    } else if (pm.lobe.kind != Lobe::Kind::kGgx) {  // the tracer's materials are Phong
       phong.emplace_back(pm.lobe.exponent, std::move(pm.map));
     }
   }

@@ -27,9 +27,24 @@
 namespace ibl {
 namespace {
 
-// The lobe's kernel written out (lobe.h's formulas).
-double kernel(double n, double t) {
+// A lobe as the brute force sees it: Phong exponent n (1 = diffuse), or GGX width alpha > 0
+// (then n = 1 / alpha^2, the exponent of its peak's curvature, sets the sub-samples).
+struct K {
+  double n = 1.0;
+  double alpha = 0.0;
+};
+
+// The lobe's kernel written out (lobe.h's formulas), up to the constant the normalisation by
+// the kernel's own sum removes. GGX: D(h) t / 4 with n.h = sqrt((1 + t) / 2) (Karis 2013's
+// split-sum lobe, n = v = r), D = alpha^2 / (pi ((alpha^2 - 1) (n.h)^2 + 1)^2).
+double kernel(const K& k, double t) {
   if (t <= 0.0) return 0.0;
+  if (k.alpha > 0.0) {
+    const double a2 = k.alpha * k.alpha;
+    const double q = (a2 - 1.0) * 0.5 * (1.0 + t) + 1.0;
+    return a2 / (kPi * q * q) * t / 4.0;
+  }
+  const double n = k.n;
   return n == 1.0 ? t / kPi : (n + 1.0) / kTwoPi * std::pow(t, n);
 }
 
@@ -54,11 +69,13 @@ Grid grid_of(const EnvMap& m) {
 // times the kernel, each texel integrated by s x s midpoint sub-samples (s from the lobe's
 // width: three or more per lobe radius), divided by the kernel's integral by the same rule
 // (as exact.h normalises). Texels where the kernel is below 1e-12 of its peak are skipped.
-double brute_force(const Grid& g, double n, const Vec3& r) {
+double brute_force(const Grid& g, const K& kern, const Vec3& r) {
+  const double n = kern.n;
   const double radius = std::acos(1.0 - 1.0 / (n + 2.0));
   const double texel = kPi / g.h;
   const int s = std::clamp(static_cast<int>(std::ceil(3.0 * texel / radius)), 1, 24);
-  const double t_min = n == 1.0 ? 0.0 : std::pow(1e-12, 1.0 / n);
+  // GGX's tail reaches the horizon (its weight falls only as 1 / x^2): the whole hemisphere.
+  const double t_min = n == 1.0 || kern.alpha > 0.0 ? 0.0 : std::pow(1e-12, 1.0 / n);
   const double reach = std::acos(t_min) + 2.0 * texel;
   const double cos_reach = std::cos(std::min(kPi, reach + std::hypot(texel, kTwoPi / g.w)));
   const double cos_r = std::clamp(r.z, -1.0, 1.0);
@@ -84,11 +101,11 @@ double brute_force(const Grid& g, double n, const Vec3& r) {
       if (cos_c * cos_r + sin_c * sin_r * cd < cos_reach) continue;
       double k_sum = 0;
       if (s == 1) {
-        k_sum = st[0] * kernel(n, ct[0] * cos_r + st[0] * sin_r * cd);
+        k_sum = st[0] * kernel(kern, ct[0] * cos_r + st[0] * sin_r * cd);
       } else {
         for (int b = 0; b < s; ++b) cdp[b] = std::cos(dphi + ((b + 0.5) / s - 0.5) * kTwoPi / g.w);
         for (int a = 0; a < s; ++a)
-          for (int b = 0; b < s; ++b) k_sum += st[a] * kernel(n, ct[a] * cos_r + st[a] * sin_r * cdp[b]);
+          for (int b = 0; b < s; ++b) k_sum += st[a] * kernel(kern, ct[a] * cos_r + st[a] * sin_r * cdp[b]);
       }
       acc += k_sum * g.lum[static_cast<std::size_t>(y) * g.w + x];
       wsum += k_sum;
@@ -162,6 +179,7 @@ struct Case {
   double azimuth;  // < -360: on the seam
   std::vector<double> exponents;
   Reader reader = Reader::kBilinear;
+  std::vector<double> roughness = {};  // GGX lobes after the Phong ones
 };
 
 void check_case(const Case& c) {
@@ -169,18 +187,26 @@ void check_case(const Case& c) {
   const Grid g = grid_of(src);
   const Vec3 sun = sun_direction(src);
   std::vector<Lobe> lobes;
-  for (double n : c.exponents) lobes.push_back(n == 1.0 ? Lobe::diffuse() : Lobe::phong(n));
+  std::vector<K> kernels;
+  for (double n : c.exponents) {
+    lobes.push_back(n == 1.0 ? Lobe::diffuse() : Lobe::phong(n));
+    kernels.push_back({n, 0.0});
+  }
+  for (double r : c.roughness) {
+    lobes.push_back(Lobe::ggx(r));
+    kernels.push_back({1.0 / (r * r * r * r), r * r});
+  }
   PrefilterSettings settings;  // the defaults: auto, 0.5%, the check on
   settings.reader = c.reader;
   const std::vector<PrefilteredMap> maps = prefilter(src, lobes, settings);
   for (std::size_t k = 0; k < maps.size(); ++k) {
     const PrefilteredMap& pm = maps[k];
-    const double n = c.exponents[k];
-    const std::vector<Vec3> probes = dense_probes(pm.map, n, sun);
+    const K& kern = kernels[k];
+    const std::vector<Vec3> probes = dense_probes(pm.map, kern.n, sun);
     std::vector<double> ref(probes.size()), err(probes.size());
     const MapReader read(pm.map, c.reader);  // as the renderer will read the map
     tbb::parallel_for(std::size_t(0), probes.size(), [&](std::size_t i) {
-      ref[i] = brute_force(g, n, probes[i]);
+      ref[i] = brute_force(g, kern, probes[i]);
       err[i] = std::fabs(luminance(read.lookup(probes[i])) - ref[i]);
     });
     double peak = 0;
@@ -217,6 +243,12 @@ TEST(AccuracySynthetic, SunOnTheSeam) { check_case({1024, 10.0, -1000.0, kChain}
 TEST(AccuracySynthetic, CubicSunAt30Degrees) { check_case({1024, 30.0, 60.0, kChain, Reader::kCubic}); }
 TEST(AccuracySynthetic, CubicSunAt85Degrees) { check_case({1024, 85.0, 60.0, kChain, Reader::kCubic}); }
 TEST(AccuracySynthetic, CubicSunAt89DegreesOn512) { check_case({512, 89.0, 60.0, kChain, Reader::kCubic}); }
+// GGX lobes (the split sum's first factor), whose tails reach the horizon: the brute force
+// sums the whole hemisphere.
+TEST(AccuracySynthetic, GgxSunAt30Degrees) { check_case({1024, 30.0, 60.0, {}, Reader::kBilinear, {0.1, 0.2, 0.4, 0.7, 1.0}}); }
+TEST(AccuracySynthetic, CubicGgxSunAt85Degrees) { check_case({1024, 85.0, 60.0, {}, Reader::kCubic, {0.1, 0.2, 0.4, 0.7, 1.0}}); }
+TEST(AccuracySynthetic, CubicGgxSunOnTheSeam) { check_case({512, 10.0, -1000.0, {}, Reader::kCubic, {0.15, 0.3, 0.6}}); }
+
 TEST(AccuracySynthetic, CubicSunOnTheSeam) { check_case({1024, 10.0, -1000.0, kChain, Reader::kCubic}); }
 // 4096 wide is measured by bench/accuracy_audit.cpp, not here: its prefilter and brute-force
 // sums take over ten minutes on 2 cores.

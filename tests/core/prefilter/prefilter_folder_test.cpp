@@ -224,3 +224,27 @@ TEST(PrefilterFolder, ACorruptManifestMeansMakeAgainNotAnError) {
 
 }  // namespace
 }  // namespace ibl
+
+namespace ibl {
+namespace {
+
+// GGX maps are named by roughness, recorded with kind "ggx" and their roughness, read back as
+// the same lobe, and reused only for that roughness (not for the Phong lobe of its peak's
+// exponent, nor for another roughness).
+TEST(PrefilterFolder, GgxMapsRoundTripAndReuseByRoughness) {
+  Fixture fx;
+  const std::string dir = fresh_dir("ggx");
+  const PrefilterFolderResult first = fx.run(dir, {Lobe::ggx(0.5), Lobe::ggx(1.0)});
+  EXPECT_EQ(first.made_count(), 2u);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "ggx_0.5.exr"));
+  const PrefilterManifest m = read_prefilter_manifest(dir);
+  ASSERT_EQ(m.maps.size(), 2u);
+  EXPECT_EQ(m.maps[0].lobe.kind, Lobe::Kind::kGgx);
+  EXPECT_EQ(m.maps[0].lobe.roughness, 0.5);
+  const PrefilterFolderResult second =
+      fx.run(dir, {Lobe::ggx(0.5), Lobe::phong(Lobe::ggx(0.5).exponent), Lobe::ggx(0.6)});
+  EXPECT_EQ(second.reused, (std::vector<bool>{true, false, false}));
+}
+
+}  // namespace
+}  // namespace ibl
