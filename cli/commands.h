@@ -7,6 +7,7 @@ namespace ibl_cli {
 
 void add_info_command(CLI::App& app);
 void add_sky_command(CLI::App& app);
+void add_dfg_command(CLI::App& app);         // dfg_command.cpp
 void add_lookup_command(CLI::App& app);
 void add_prefilter_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);

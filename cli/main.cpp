@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ibl_cli::add_info_command(app);
   ibl_cli::add_sky_command(app);
+  ibl_cli::add_dfg_command(app);
   ibl_cli::add_lookup_command(app);
   ibl_cli::add_prefilter_command(app);
   ibl_cli::add_analyze_command(app);

@@ -6,7 +6,7 @@ set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.c
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
                        sphere/stats.cpp sphere/ggx.cpp sphere/bspline_map.cpp sphere/map_reader.cpp)
 set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/png_precheck.cpp io/exr_precheck.cpp io/content_hash.cpp io/input_file.cpp io/map_storage.cpp)
-set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/ggx_kernel.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
+set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/ggx_kernel.cpp prefilter/dfg.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/sh_project.cpp prefilter/sh_render.cpp
                        prefilter/exact.cpp prefilter/check_reference.cpp prefilter/kernel_power.cpp prefilter/pyramid.cpp prefilter/spots.cpp
                        prefilter/sampled.cpp prefilter/probe_set.cpp prefilter/readback_model.cpp prefilter/prefilter.cpp prefilter/prefilter_set.cpp)
