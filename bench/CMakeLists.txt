@@ -12,3 +12,6 @@ target_link_libraries(ibl_bench_stability PRIVATE ibl_core_internal)
 add_executable(ibl_bench_accuracy accuracy_audit.cpp)
 target_link_libraries(ibl_bench_accuracy PRIVATE ibl_core_internal TBB::tbb)
 target_include_directories(ibl_bench_accuracy PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
+# The split sum's error by n.v against the full GGX integral of the same map (docs/ggx.md).
+add_executable(ibl_bench_splitsum splitsum_audit.cpp)
+target_link_libraries(ibl_bench_splitsum PRIVATE ibl_core_internal TBB::tbb)
