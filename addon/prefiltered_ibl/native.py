@@ -96,9 +96,9 @@ __all__ = [
 EXPECTED_VERSION_MAJOR = 0
 # 0.x: minor versions change structs (0.2 added ibl_write_settings.reuse and
 # ibl_prefiltered_info.reused) and add functions this module binds (0.3:
-# ibl_envmap_from_pixels_checked; 0.4: ibl_prefilter_settings.reader), so it needs at least
-# this minor.
-MINIMUM_VERSION_MINOR = 4
+# ibl_envmap_from_pixels_checked; 0.4: ibl_prefilter_settings.reader; 0.5: GGX lobes, with
+# ibl_lobe.roughness, and ibl_dfg_write), so it needs at least this minor.
+MINIMUM_VERSION_MINOR = 5
 # ibl_reader, by index: how the maps are read (0.4 added ibl_prefilter_settings.reader)
 READERS = ("bilinear", "cubic")
 NATIVE_LIBRARY_ERROR = -1
@@ -120,8 +120,8 @@ _CODE_NAMES = {
 _CONVENTIONS = {"blender": 0, "povray": 1, "glsl": 2}
 _CONVENTION_NAMES = {v: k for k, v in _CONVENTIONS.items()}
 _METHODS = {"auto": 0, "exact": 1, "pyramid": 2, "sh": 3, "sampled": 4}
-_LOBE_DIFFUSE, _LOBE_PHONG, _LOBE_MIRROR = 0, 1, 2
-_KIND_NAMES = {_LOBE_DIFFUSE: "diffuse", _LOBE_PHONG: "phong", _LOBE_MIRROR: "mirror"}
+_LOBE_DIFFUSE, _LOBE_PHONG, _LOBE_MIRROR, _LOBE_GGX = 0, 1, 2, 3
+_KIND_NAMES = {_LOBE_DIFFUSE: "diffuse", _LOBE_PHONG: "phong", _LOBE_MIRROR: "mirror", _LOBE_GGX: "ggx"}
 
 
 # --- errors ----------------------------------------------------------------------------------
@@ -205,7 +205,7 @@ class _RegionInfo(ctypes.Structure):
 
 
 class _Lobe(ctypes.Structure):
-    _fields_ = [("kind", ctypes.c_int), ("exponent", ctypes.c_double)]
+    _fields_ = [("kind", ctypes.c_int), ("exponent", ctypes.c_double), ("roughness", ctypes.c_double)]
 
 
 class _PrefilterSettings(ctypes.Structure):
@@ -320,6 +320,7 @@ _SIGNATURES = [
     ("ibl_prefilter_reusable", _status, [_cstr, _cstr, _P(_Lobe), _size, _P(ctypes.c_int)]),
     ("ibl_lobe_name", _status, [_P(_Lobe), ctypes.c_char_p, _size]),
     ("ibl_default_exponents", _status, [_P(ctypes.c_double), _size, _P(_size)]),
+    ("ibl_dfg_write", _status, [_cstr, ctypes.c_int, ctypes.c_int, _P(ctypes.c_double)]),
     ("ibl_roughness_to_exponent", ctypes.c_double, [ctypes.c_double]),
     ("ibl_exponent_to_roughness", ctypes.c_double, [ctypes.c_double]),
     ("ibl_mirror_exponent", ctypes.c_double, []),
@@ -371,12 +372,21 @@ def _method(name):
 
 
 def _lobe(value):
-    """A lobe as the C struct: "diffuse", "mirror", a Phong exponent, or "phong_<n>"."""
+    """A lobe as the C struct: "diffuse", "mirror", a Phong exponent, "phong_<n>", or
+    "ggx_<r>" (the split sum's GGX lobe for Principled roughness r)."""
     if isinstance(value, str):
         if value == "diffuse":
-            return _Lobe(_LOBE_DIFFUSE, 1.0)
+            return _Lobe(_LOBE_DIFFUSE, 1.0, 0.0)
         if value == "mirror":
-            return _Lobe(_LOBE_MIRROR, math.inf)
+            return _Lobe(_LOBE_MIRROR, math.inf, 0.0)
+        if value.startswith("ggx_"):
+            try:
+                r = float(value[len("ggx_"):])
+            except ValueError:
+                raise _invalid("lobe %r is not 'ggx_<roughness>'" % value)
+            if not (0.02 <= r <= 1.0):
+                raise _invalid("GGX roughness %r must lie in [0.02, 1]" % value)
+            return _Lobe(_LOBE_GGX, 0.0, r)
         if value.startswith("phong_"):
             try:
                 value = float(value[len("phong_"):])
@@ -392,7 +402,7 @@ def _lobe(value):
         raise _invalid("lobe %r is not 'diffuse', 'mirror', 'phong_<n>' or a number" % (value,))
     if not (n >= 0.0) or math.isinf(n):
         raise _invalid("Phong exponent %r must be finite and >= 0" % (value,))
-    return _Lobe(_LOBE_PHONG, n)
+    return _Lobe(_LOBE_PHONG, n, 0.0)
 
 
 def _lobe_array(lobes):
@@ -769,6 +779,14 @@ class Library:
         self._check(self._c.ibl_default_exponents(out, count.value, ctypes.byref(count)))
         return tuple(out)
 
+    def dfg_write(self, path, size=32, overwrite=False):
+        """Writes the GGX directional-albedo table (ibl_dfg_write) and returns its stated
+        quadrature error."""
+        err = ctypes.c_double(0.0)
+        self._check(self._c.ibl_dfg_write(_path_bytes(path, "path"), int(size), 1 if overwrite else 0,
+                                          ctypes.byref(err)))
+        return err.value
+
     def roughness_to_exponent(self, roughness):
         return float(self._c.ibl_roughness_to_exponent(float(roughness)))
 
@@ -860,6 +878,7 @@ def _info_dict(info):
         "name": _text(info.name),
         "kind": kind,
         "exponent": info.lobe.exponent,
+        "roughness": info.lobe.roughness if info.lobe.kind == _LOBE_GGX else None,
         "path": _text(info.path),
         "width": info.width,
         "height": info.height,

@@ -73,7 +73,7 @@ extern "C" {
  * of the minor version you load, and check ibl_version() (the addon requires its minor). */
 
 #define IBL_C_VERSION_MAJOR 0
-#define IBL_C_VERSION_MINOR 4
+#define IBL_C_VERSION_MINOR 5
 #define IBL_C_VERSION_PATCH 0
 /* The value ibl_version() returns for these numbers. */
 #define IBL_C_VERSION_PACK(major, minor, patch) \
@@ -293,12 +293,17 @@ IBL_C_API ibl_status ibl_analysis_write_residual(const ibl_analysis* analysis, c
 typedef enum ibl_lobe_kind {
   IBL_LOBE_DIFFUSE = 0, /* max(0, n.w) / pi: the map stores E / pi */
   IBL_LOBE_PHONG = 1,   /* (n + 1) / 2pi max(0, r.w)^n around the reflection vector */
-  IBL_LOBE_MIRROR = 2   /* the map itself */
+  IBL_LOBE_MIRROR = 2,  /* the map itself */
+  IBL_LOBE_GGX = 3      /* the split sum's GGX lobe D(h) (r.w) / 4N with n = v = r (Karis 2013;
+                           docs/ggx.md), for the Principled BSDF's roughness (since 0.5) */
 } ibl_lobe_kind;
 
 typedef struct ibl_lobe {
-  int kind;        /* ibl_lobe_kind */
-  double exponent; /* Phong n >= 0; ignored for diffuse and mirror */
+  int kind;         /* ibl_lobe_kind */
+  double exponent;  /* Phong n >= 0; ignored for diffuse and mirror; for GGX, set on output
+                       to the Phong exponent of its peak's curvature, 1 / r^4, and ignored
+                       on input */
+  double roughness; /* GGX: the Principled roughness r in [0.02, 1], alpha = r^2 (since 0.5) */
 } ibl_lobe;
 
 typedef enum ibl_method {
@@ -403,6 +408,14 @@ IBL_C_API ibl_status ibl_lobe_name(const ibl_lobe* lobe, char* out, size_t size)
 /* The default Phong exponents (1, 4, 16, ..., 4096): *out_count gets how many there are and
  * out (may be NULL when capacity is 0) the first min(capacity, count) of them. */
 IBL_C_API ibl_status ibl_default_exponents(double* out, size_t capacity, size_t* out_count);
+
+/* The split sum's second factor (ibl/dfg.h): the GGX directional-albedo table of
+ * `ibl dfg`, size x size (2 to 1024), written to `path` (.exr, float: R = scale A, G = bias
+ * B of F0, B = the average albedo E_avg; columns n.v and rows roughness at (i + 0.5) / size,
+ * row 0 the smoothest, at the top of the file). Refuses (IBL_ERROR_FILE_EXISTS) to replace
+ * a file unless overwrite is nonzero. out_error (may be NULL) gets the quadrature's stated
+ * error. Since 0.5. */
+IBL_C_API ibl_status ibl_dfg_write(const char* path, int size, int overwrite, double* out_error);
 /* Principled roughness -> reflection-vector Phong exponent, n = (1 / r^4 - 1) / 2 (+inf at
  * r = 0, 0 at r >= 1), and back, r = (1 / (2n + 1))^(1/4); lobe.h gives the derivation. */
 IBL_C_API double ibl_roughness_to_exponent(double roughness);

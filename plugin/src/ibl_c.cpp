@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "ibl/content_hash.h"
+#include "ibl/dfg.h"
 #include "ibl/error.h"
 #include "ibl/image_io.h"
 #include "ibl/memory_budget.h"
@@ -57,6 +58,7 @@ static_assert(IBL_CONVENTION_GLSL == static_cast<int>(ibl::Convention::kGlsl), "
 static_assert(IBL_LOBE_DIFFUSE == static_cast<int>(ibl::Lobe::Kind::kDiffuse), "");
 static_assert(IBL_LOBE_PHONG == static_cast<int>(ibl::Lobe::Kind::kPhong), "");
 static_assert(IBL_LOBE_MIRROR == static_cast<int>(ibl::Lobe::Kind::kMirror), "");
+static_assert(IBL_LOBE_GGX == static_cast<int>(ibl::Lobe::Kind::kGgx), "");
 static_assert(IBL_METHOD_AUTO == static_cast<int>(ibl::Method::kAuto), "");
 static_assert(IBL_METHOD_EXACT == static_cast<int>(ibl::Method::kExact), "");
 static_assert(IBL_METHOD_PYRAMID == static_cast<int>(ibl::Method::kPyramid), "");
@@ -408,9 +410,15 @@ ibl::Lobe lobe_of(const ibl_lobe& l, const char* function) {
                 " must be finite and >= 0");
       }
       return ibl::Lobe::phong(l.exponent);
+    case IBL_LOBE_GGX:
+      if (!(l.roughness >= ibl::kMinGgxRoughness && l.roughness <= 1.0)) {
+        invalid(std::string(function) + ": GGX roughness " + std::to_string(l.roughness) +
+                " must lie in [0.02, 1] (a smoother material is a mirror)");
+      }
+      return ibl::Lobe::ggx(l.roughness);
     default: break;
   }
-  invalid(std::string(function) + ": lobe kind " + std::to_string(l.kind) + " is not 0, 1 or 2");
+  invalid(std::string(function) + ": lobe kind " + std::to_string(l.kind) + " is not 0, 1, 2 or 3");
 }
 
 std::vector<ibl::Lobe> lobes_of(const ibl_lobe* lobes, size_t count, const char* function) {
@@ -961,6 +969,7 @@ ibl_status ibl_prefiltered_set_info(const ibl_prefiltered_set* handle, size_t in
     ibl_prefiltered_info i{};
     i.lobe.kind = static_cast<int>(m.lobe.kind);
     i.lobe.exponent = m.lobe.exponent;
+    i.lobe.roughness = m.lobe.roughness;
     i.name = set->names[index].c_str();
     i.method = ibl::method_name(r.method);
     i.detail = r.detail.c_str();
@@ -1077,6 +1086,19 @@ ibl_status ibl_default_exponents(double* out, size_t capacity, size_t* out_count
     const std::vector<double> e = ibl::default_phong_exponents();
     for (size_t i = 0; i < e.size() && i < capacity; ++i) out[i] = e[i];
     *out_count = e.size();
+  });
+}
+
+ibl_status ibl_dfg_write(const char* path, int size, int overwrite, double* out_error) {
+  return guarded([&] {
+    require(path, "ibl_dfg_write", "path");
+    if (size < 2 || size > 1024) invalid("ibl_dfg_write: size " + std::to_string(size) + " is not in [2, 1024]");
+    ibl::check_envmap_name(path);
+    const ibl::DfgTable table = ibl::make_dfg_table(size);
+    ibl::SaveOptions save;
+    save.overwrite = overwrite != 0;
+    ibl::save_envmap(path, ibl::dfg_image(table), save);
+    if (out_error) *out_error = table.quadrature_error;
   });
 }
 

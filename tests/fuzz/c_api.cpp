@@ -214,7 +214,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check_map(residual);
   }
 
-  const ibl_lobe lobes[] = {{IBL_LOBE_DIFFUSE, 0}, {IBL_LOBE_PHONG, p.exponent}, {IBL_LOBE_MIRROR, 0}};
+  const ibl_lobe lobes[] = {{IBL_LOBE_DIFFUSE, 0, 0}, {IBL_LOBE_PHONG, p.exponent, 0}, {IBL_LOBE_MIRROR, 0, 0}};
   ibl_prefiltered_set* set = nullptr;
   const ibl_status filtered = ibl_prefilter(residual ? residual : map, lobes, 3, &p.prefilter,
                                             progress, &cancel, &set);

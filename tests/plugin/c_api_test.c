@@ -176,6 +176,7 @@ int main(int argc, char** argv) {
   lobes[1].exponent = 16;
   lobes[2].kind = IBL_LOBE_MIRROR;
   lobes[2].exponent = 0;
+  lobes[0].roughness = lobes[1].roughness = lobes[2].roughness = 0;
   pre.width = 32;
   CHECK(ibl_prefilter(residual, lobes, 3, &pre, NULL, NULL, &set) == IBL_OK);
   CHECK(ibl_prefiltered_set_count(set, &count) == IBL_OK && count == 3);

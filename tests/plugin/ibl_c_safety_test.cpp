@@ -113,7 +113,7 @@ TEST(CApiHandles, UseAfterFreeIsAnError) {
   ibl_envmap* s = sky();
   ibl_analysis* an = analysis_of(s);
   ibl_prefiltered_set* set = nullptr;
-  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0};
+  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0, 0};
   ASSERT_EQ(ibl_prefilter(s, &diffuse, 1, nullptr, nullptr, nullptr, &set), IBL_OK) << last_error();
   ibl_analysis_free(an);
   ibl_prefiltered_set_free(set);
@@ -204,7 +204,7 @@ TEST(CApiHandles, ConcurrentUseAndFree) {
   ibl_prefiltered_set* set = nullptr;
   ibl_status status = IBL_ERROR_INTERNAL;
   std::thread worker([&] {
-    const ibl_lobe l{IBL_LOBE_PHONG, 16};
+    const ibl_lobe l{IBL_LOBE_PHONG, 16, 0};
     ibl_prefilter_settings s;
     ibl_prefilter_settings_init(&s);
     s.method = IBL_METHOD_EXACT;
@@ -396,7 +396,7 @@ TEST(CApiPaths, SpecialFilesRefusedQuickly) {
   EXPECT_EQ(quickly([&] { return ibl_envmap_save(m, dir.c_str(), &save); }), IBL_ERROR_WRITE_FAILED);
   EXPECT_TRUE(contains(last_error(), "is a directory")) << last_error();
 
-  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0};
+  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0, 0};
   EXPECT_EQ(quickly([&] {
               return ibl_prefilter_to_files(m, &diffuse, 1, nullptr, fifo.c_str(), nullptr, nullptr, nullptr,
                                             nullptr);
@@ -440,7 +440,7 @@ void expect_capped(ibl_status status, const std::string& field, const std::strin
 
 TEST(CApiLimits, IntMaxCountsRefused) {
   ibl_envmap* m = sky();
-  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0};
+  const ibl_lobe diffuse{IBL_LOBE_DIFFUSE, 0, 0};
   ibl_prefiltered_set* set = nullptr;
   const auto prefilter_with = [&](auto change) {
     ibl_prefilter_settings p;

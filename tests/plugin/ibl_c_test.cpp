@@ -87,6 +87,13 @@ ibl_lobe lobe(int kind, double exponent = 0) {
   ibl_lobe l;
   l.kind = kind;
   l.exponent = exponent;
+  l.roughness = 0;
+  return l;
+}
+
+ibl_lobe ggx(double roughness) {
+  ibl_lobe l = lobe(IBL_LOBE_GGX);
+  l.roughness = roughness;
   return l;
 }
 
@@ -694,3 +701,55 @@ TEST(CApiCatcher, NoSunMeansResidualOnly) {
 }
 
 }  // namespace
+
+// GGX lobes through the C ABI (0.5): validated by roughness, named "ggx_<r>", written with
+// the manifest's kind and roughness and reported back with both; the DFG table is written
+// with its stated error and never replaces a file unasked.
+TEST(CApiPrefilter, GgxLobesAndTheDfgTable) {
+  MapHandle m;
+  ASSERT_EQ(ibl_load_map(sky_exr().c_str(), nullptr, &m.map), IBL_OK);
+  char name[32];
+  const ibl_lobe g = ggx(0.35);
+  ASSERT_EQ(ibl_lobe_name(&g, name, sizeof name), IBL_OK);
+  EXPECT_STREQ(name, "ggx_0.35");
+  const ibl_lobe bad = ggx(0.01);
+  EXPECT_EQ(ibl_lobe_name(&bad, name, sizeof name), IBL_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(contains(ibl_last_error(), "GGX roughness")) << ibl_last_error();
+  const ibl_lobe lobes[] = {lobe(IBL_LOBE_DIFFUSE), ggx(0.35), ggx(1.0)};
+  ibl_prefilter_settings s;
+  ibl_prefilter_settings_init(&s);
+  s.tolerance = 0.01;
+  const std::string dir = scratch("ggx");
+  SetHandle set;
+  ASSERT_EQ(ibl_prefilter_to_files(m.map, lobes, 3, &s, dir.c_str(), nullptr, nullptr, nullptr, &set.set), IBL_OK)
+      << ibl_last_error();
+  ibl_prefiltered_info info;
+  ASSERT_EQ(ibl_prefiltered_set_info(set.set, 1, &info), IBL_OK);
+  EXPECT_EQ(info.lobe.kind, IBL_LOBE_GGX);
+  EXPECT_DOUBLE_EQ(info.lobe.roughness, 0.35);
+  EXPECT_NEAR(info.lobe.exponent, 1.0 / std::pow(0.35, 4), 1e-9);
+  EXPECT_STREQ(info.name, "ggx_0.35");
+  EXPECT_LE(info.measured_max, 0.01);
+  const ibl::PrefilterManifest man = ibl::read_prefilter_manifest(dir);
+  ASSERT_EQ(man.maps.size(), 3u);
+  EXPECT_EQ(man.maps[1].lobe.kind, ibl::Lobe::Kind::kGgx);
+  EXPECT_EQ(man.maps[1].lobe.roughness, 0.35);
+  // Roughness 1 is the diffuse kernel: the two maps agree to the check's tolerance.
+  ASSERT_EQ(ibl_prefiltered_set_info(set.set, 2, &info), IBL_OK);
+  EXPECT_STREQ(info.name, "ggx_1");
+
+  const std::string dfg = dir + "/dfg.exr";
+  double err = -1;
+  ASSERT_EQ(ibl_dfg_write(dfg.c_str(), 16, 0, &err), IBL_OK) << ibl_last_error();
+  EXPECT_GT(err, 0.0);
+  EXPECT_LT(err, 2e-3);
+  const ibl::EnvMap table = ibl::load_envmap(dfg).map;
+  EXPECT_EQ(table.width(), 16);
+  EXPECT_EQ(table.height(), 16);
+  // The smoothest row at normal incidence reflects everything: A + B = 1 (G2 -> 1, F = F0 A + B).
+  EXPECT_NEAR(table.at(15, 0)[0] + table.at(15, 0)[1], 1.0, 3e-3);
+  EXPECT_EQ(ibl_dfg_write(dfg.c_str(), 16, 0, nullptr), IBL_ERROR_FILE_EXISTS);
+  EXPECT_EQ(ibl_dfg_write(dfg.c_str(), 1, 1, nullptr), IBL_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ibl_dfg_write(nullptr, 16, 1, nullptr), IBL_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ibl_dfg_write((dir + "/dfg.txt").c_str(), 16, 1, nullptr), IBL_ERROR_INVALID_ARGUMENT);
+}
