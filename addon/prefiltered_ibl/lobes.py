@@ -17,6 +17,10 @@ from . import native
 
 DIFFUSE = "diffuse"
 MIRROR = "mirror"
+GGX_PREFIX = "ggx_"
+# GGX maps are made on this grid of roughness: a scene's materials share them, and a
+# material between two levels blends the two (the Principled node group).
+GGX_STEP = 0.05
 
 _library = None
 
@@ -91,15 +95,65 @@ def lobes_for_roughnesses(roughnesses, include_diffuse=True):
     return out
 
 
+def ggx_lobe_for_roughness(roughness):
+    """The GGX lobe a Principled roughness uses: "ggx_<r>" with r rounded to GGX_STEP, or
+    MIRROR below half a step (the source map itself)."""
+    r = min(max(float(roughness), 0.0), 1.0)
+    q = round(round(r / GGX_STEP) * GGX_STEP, 6)
+    if q < GGX_STEP * 0.5:
+        return MIRROR
+    return lobe_name(GGX_PREFIX + repr(q))
+
+
+def ggx_roughness(lobe):
+    """The roughness of a "ggx_<r>" lobe (ValueError otherwise)."""
+    t = str(lobe)
+    if not t.startswith(GGX_PREFIX):
+        raise ValueError("not a GGX lobe: %r" % lobe)
+    r = float(t[len(GGX_PREFIX):])
+    if not (0.02 <= r <= 1.0):
+        raise ValueError("GGX roughness outside [0.02, 1]: %r" % lobe)
+    return r
+
+
+def ggx_lobes_for_roughnesses(roughnesses, include_diffuse=True):
+    """The sorted, deduplicated GGX lobes for a scene's roughness values: "diffuse" first (if
+    asked), then "ggx_<r>" by roughness ascending, then "mirror" if any is below half a step.
+    Values that are None or not finite are skipped."""
+    levels = set()
+    mirror = False
+    for r in roughnesses:
+        try:
+            r = float(r)
+        except (TypeError, ValueError):
+            continue
+        if not math.isfinite(r):
+            continue
+        lobe = ggx_lobe_for_roughness(r)
+        if lobe == MIRROR:
+            mirror = True
+        else:
+            levels.add(lobe)
+    out = [DIFFUSE] if include_diffuse else []
+    out.extend(sorted(levels, key=ggx_roughness))
+    if mirror:
+        out.append(MIRROR)
+    return out
+
+
 def lobe_name(lobe):
     """The file stem the core writes for a lobe: "diffuse", "mirror", "phong_64", "phong_6.35"."""
     return _core().lobe_name(lobe)
 
 
 def parse_lobe(text):
-    """"diffuse", "mirror", "64", "phong_64" -> the lobe value; ValueError otherwise."""
+    """"diffuse", "mirror", "64", "phong_64" -> the lobe value, "ggx_0.3" -> itself;
+    ValueError otherwise."""
     t = str(text).strip()
     if t in (DIFFUSE, MIRROR):
+        return t
+    if t.startswith(GGX_PREFIX):
+        ggx_roughness(t)
         return t
     if t.startswith("phong_"):
         t = t[len("phong_"):]
@@ -116,6 +170,11 @@ def artist_name(name):
         return "Diffuse"
     if name == MIRROR:
         return "Mirror"
+    if str(name).startswith(GGX_PREFIX):
+        try:
+            return "GGX %.2f" % ggx_roughness(name)
+        except ValueError:
+            return name
     try:
         return "Glossy %.2f" % exponent_to_roughness(float(parse_lobe(name)))
     except (ValueError, TypeError):

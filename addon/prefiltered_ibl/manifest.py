@@ -34,10 +34,13 @@ def source_hash(manifest):
 
 
 def entry_lobe(entry):
-    """The lobe value (\"diffuse\", \"mirror\" or float exponent) of a manifest map entry."""
+    """The lobe value (\"diffuse\", \"mirror\", float exponent or \"ggx_<r>\") of a manifest map
+    entry."""
     kind = entry.get("kind")
     if kind in ("diffuse", "mirror"):
         return kind
+    if kind == "ggx" and "roughness" in entry:
+        return lobes_mod.GGX_PREFIX + repr(float(entry["roughness"]))
     if "exponent" in entry:
         return float(entry["exponent"])
     return lobes_mod.parse_lobe(entry.get("lobe", ""))

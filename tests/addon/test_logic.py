@@ -57,6 +57,25 @@ class LobesTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             lobes.parse_lobe("phong_x")
 
+    def test_ggx_levels(self):
+        # the 0.05 grid, named as the core names them; below half a step a mirror
+        self.assertEqual(lobes.ggx_lobe_for_roughness(0.3), "ggx_0.3")
+        self.assertEqual(lobes.ggx_lobe_for_roughness(0.31), "ggx_0.3")
+        self.assertEqual(lobes.ggx_lobe_for_roughness(0.33), "ggx_0.35")
+        self.assertEqual(lobes.ggx_lobe_for_roughness(1.0), "ggx_1")
+        self.assertEqual(lobes.ggx_lobe_for_roughness(1.7), "ggx_1")
+        self.assertEqual(lobes.ggx_lobe_for_roughness(0.02), "mirror")
+        got = lobes.ggx_lobes_for_roughnesses([0.6, 0.3, 0.31, None, float("nan"), "x", 0.0, 1.0])
+        self.assertEqual(got, ["diffuse", "ggx_0.3", "ggx_0.6", "ggx_1", "mirror"])
+        self.assertEqual(lobes.ggx_roughness("ggx_0.35"), 0.35)
+        self.assertEqual(lobes.parse_lobe("ggx_0.5"), "ggx_0.5")
+        self.assertEqual(lobes.artist_name("ggx_0.5"), "GGX 0.50")
+        for bad in ("ggx_0.01", "ggx_x", "phong_0.3"):
+            with self.assertRaises(ValueError):
+                lobes.ggx_roughness(bad)
+        # a manifest entry of kind ggx reads back as its lobe
+        self.assertEqual(manifest.entry_lobe({"kind": "ggx", "roughness": 0.3, "lobe": "ggx_0.3"}), "ggx_0.3")
+
 
 def rand_unit(rng):
     while True:
