@@ -14,6 +14,9 @@
 #    peak memory: docs/process_bench.csv, docs/process_chart.png (about 3 minutes, 2 GB of
 #    large maps in the cache); the same on the eight maps for the cubic reader:
 #    docs/process_bench_cubic.csv (about a minute);
+#  - the split sum's own error by n.v against the full GGX integral of the map, on the eight
+#    maps and the six residuals: docs/splitsum_error.csv, docs/splitsum_residual_error.csv and
+#    their charts (about 15 minutes);
 #  - how wide a map must be for bilinear and for Blender's Cubic: docs/interpolation_bench.csv
 #    (about 5 minutes);
 #  - the addon's Prefilter button in headless Blender (the newest bpy environment of
@@ -70,6 +73,26 @@ if [ ! -e docs/process_bench_cubic.csv ] || [ $force -eq 1 ]; then
   # the same on the eight maps, made for the cubic reader (the addon's)
   /usr/bin/python3 scripts/process_bench.py --ibl build/cli/ibl --out docs/process_bench_cubic.csv \
       --reader cubic --sizes 1024
+fi
+if [ ! -e docs/splitsum_error.csv ] || [ $force -eq 1 ]; then
+  # the split sum's own error by n.v against the full GGX integral, on the eight maps and on
+  # the residuals of the six with a sun (`ibl analyze`), about 15 minutes
+  cmake --build build --target ibl_bench_splitsum >/dev/null
+  mkdir -p build/bench/residual
+  build/bench/ibl_bench_splitsum build/bench/splitsum_pairs.csv --pairs 16 "$maps"/*.exr
+  /usr/bin/python3 scripts/splitsum_table.py build/bench/splitsum_pairs.csv docs/splitsum_error.csv docs/splitsum_chart.png
+  residuals=()
+  for m in "$maps"/*.exr; do
+    name=$(basename "$m" .exr)
+    build/cli/ibl analyze "$m" -o "build/bench/residual/$name" --force >/dev/null 2>&1 || true
+    if [ -e "build/bench/residual/$name/residual.exr" ]; then
+      ln -sf "$PWD/build/bench/residual/$name/residual.exr" "build/bench/residual/${name}_residual.exr"
+      residuals+=("build/bench/residual/${name}_residual.exr")
+    fi
+  done
+  build/bench/ibl_bench_splitsum build/bench/splitsum_residual_pairs.csv --pairs 16 "${residuals[@]}"
+  /usr/bin/python3 scripts/splitsum_table.py build/bench/splitsum_residual_pairs.csv docs/splitsum_residual_error.csv \
+      docs/splitsum_residual_chart.png
 fi
 if [ ! -e docs/interpolation_bench.csv ] || [ $force -eq 1 ]; then
   /usr/bin/python3 scripts/interpolation_bench.py --ibl build/cli/ibl "$maps"/sunrise.exr \

@@ -104,6 +104,10 @@ def blend_path():
 
 
 def _needed_lobes(scene, settings):
+    return lobes_mod.lobes_for_roughnesses(_roughness_values(scene, settings))
+
+
+def _roughness_values(scene, settings):
     values = []
     if settings.include_scene_lobes:
         values.extend(scene_setup.scene_roughnesses(scene))
@@ -114,7 +118,37 @@ def _needed_lobes(scene, settings):
                 values.append(float(item))
             except ValueError:
                 raise ValueError("Extra Roughness: '%s' is not a number" % item)
-    return lobes_mod.lobes_for_roughnesses(values)
+    return values
+
+
+def _needed_ggx_lobes(scene, settings):
+    """The Principled group's lobes: diffuse and the GGX levels of the same roughness values."""
+    return lobes_mod.ggx_lobes_for_roughnesses(_roughness_values(scene, settings))
+
+
+DFG_FILE = "dfg.exr"
+# The Principled group's maps: of the residual when the analysis split off a small sun (the
+# group adds it in closed form), else of the source; a folder of their own, with its manifest.
+PRINCIPLED_FOLDER = "principled"
+# A sun up to this half-angle is added in closed form (a disk by its representative point,
+# scene_setup._sun_term); a wider light (forest.exr's bright sky patch, 7.9 degrees) stays in
+# the maps. Measured against Cycles on metal spheres (docs/ggx.md): on sunrise.exr (0.35
+# degrees) the closed form took roughness 0.6 from 30% to 5.5% and roughness 1 from 52% to 2%;
+# on studio.exr's softbox (3.1 degrees) it took roughness 0.6 from 25% to 12.5% and 1 from
+# 11.5% to 3.8%, but roughness 0.1 from 9.5% to 20.6% (a rectangle is not a disk).
+ANALYTIC_SUN_MAX_HALF_ANGLE = math.radians(5.0)
+
+
+def _analytic_sun(a):
+    return bool(a.get("has_sun") and a.get("residual")) and float(a.get("half_angle", 1.0)) <= ANALYTIC_SUN_MAX_HALF_ANGLE
+
+
+def _ensure_dfg(lib, folder):
+    """The directional-albedo table in the maps folder (made once: it depends on nothing)."""
+    path = os.path.join(folder, DFG_FILE)
+    if not os.path.exists(path):
+        lib.dfg_write(path, 32, overwrite=False)
+    return path
 
 
 # --- the operator base: prepare (main) -> work (thread) -> finish (main) ---------------------
@@ -369,12 +403,21 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
         tol = settings.tolerance
         verify = settings.check_accuracy
         sun_settings = pipeline.analysis_settings(settings.force_sun, settings.min_share)
+        principled = bool(settings.principled_maps)
+        ggx_lobes = _needed_ggx_lobes(context.scene, settings) if principled else []
 
         def work(progress):
-            staged = jobs.StagedProgress(progress, [1, 4])
+            staged = jobs.StagedProgress(progress, [1, 4, 3] if principled else [1, 4])
             a = pipeline.analyze(lib, path, folder, staged.stage(0), sun_settings, PREVIEW_WIDTH)
             p = pipeline.prefilter(lib, path, folder, lobes, tol, staged.stage(1), verify)
             copy = pipeline.copy_source(path, folder)
+            if principled:
+                lit = a["residual"] if _analytic_sun(a) else path
+                p["ggx"] = pipeline.prefilter(lib, lit, os.path.join(folder, PRINCIPLED_FOLDER),
+                                              [l for l in ggx_lobes if l != lobes_mod.MIRROR], tol,
+                                              staged.stage(2), verify)
+                p["ggx"]["mirror"] = lit
+                p["dfg"] = _ensure_dfg(lib, folder)
             return a, p, copy
 
         def finish(context, result):
@@ -407,6 +450,17 @@ class PREFILTEREDIBL_OT_apply(_JobOperator, bpy.types.Operator):
                 maps["mirror"] = copy
             scene_setup.build_node_group(maps, src["stages"], user, blend,
                                          entries=pre.get("entries"))
+            if principled:
+                g = pre["ggx"]
+                ggx_maps = dict(g["maps"])
+                if lobes_mod.MIRROR in ggx_lobes:
+                    ggx_maps["mirror"] = g["mirror"]
+                sun = None
+                if _analytic_sun(analysis):
+                    sun = {"direction": tuple(scene_setup.sun_world_direction(src["stages"], tuple(a["direction"]))),
+                           "irradiance": tuple(a["irradiance"]), "half_angle": float(a["half_angle"])}
+                scene_setup.build_principled_group(ggx_maps, src["stages"], user, blend, pre["dfg"],
+                                                   entries=g.get("entries"), sun=sun)
             scene_setup.apply_levels(world)
             for w in src["warnings"] + lamp_messages:
                 self.report({"WARNING"}, w)

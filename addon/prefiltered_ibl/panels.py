@@ -201,6 +201,7 @@ class PREFILTEREDIBL_PT_maps(_Base, bpy.types.Panel):
         settings = _settings(context)
         layout.prop(settings, "include_scene_lobes")
         layout.prop(settings, "extra_roughness")
+        layout.prop(settings, "principled_maps")
         layout.prop(settings, "tolerance")
         layout.prop(settings, "check_accuracy")
         try:

@@ -55,6 +55,11 @@ class PrefilteredIBLWorldSettings(bpy.types.PropertyGroup):
     include_scene_lobes: BoolProperty(
         name="Lobes From Materials", default=True,
         description="Make the Phong maps for the roughness of the scene's Principled BSDFs")
+    principled_maps: BoolProperty(
+        name="Principled (GGX) Maps", default=False,
+        description="Also make GGX maps (the split sum of the Principled BSDF's specular, on a 0.05 grid of "
+                    "the same roughness values) and the directional-albedo table, and build the "
+                    "\"Prefiltered IBL (Principled)\" node group at Apply")
     extra_roughness: StringProperty(
         name="Extra Roughness", default="0.5",
         description="Comma-separated roughness values to make maps for as well")

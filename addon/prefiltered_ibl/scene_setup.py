@@ -19,6 +19,8 @@ SUN_NAME = "IBL Sun"
 GROUND_NAME = "IBL Ground"
 OVERLAY_NAME = "IBL Floor Overlay"
 GROUP_NAME = "Prefiltered IBL"
+PRINCIPLED_GROUP_NAME = "Prefiltered IBL (Principled)"
+GROUP_NAMES = (GROUP_NAME, PRINCIPLED_GROUP_NAME)
 GROUP_STRENGTH = "IBL Strength"    # the node group's Scale node that holds the world's strength
 # World nodes Apply adds so camera rays see the original map (names start with this)
 CAMERA_PREFIX = "IBL Camera"
@@ -611,14 +613,15 @@ def apply_levels(world):
         lamp.data.energy = user * s_sun * peak  # W/m^2: strength * colour = E_sun (DESIGN.md section 3)
         if not linked:
             _driver(lamp.data, "energy", -1, world, path, live_link.strength_expression(peak * s_sun / s_sky))
-    group = bpy.data.node_groups.get(GROUP_NAME)
-    node = group.nodes.get(GROUP_STRENGTH) if group is not None else None
-    if node is not None:
-        gpath = 'nodes["%s"].inputs["Scale"].default_value' % GROUP_STRENGTH
-        _remove_drivers(group, gpath)
-        node.inputs["Scale"].default_value = user * k
-        if not linked:
-            _driver(group, gpath, -1, world, path, live_link.strength_expression(k / s_sky))
+    for group_name in GROUP_NAMES:
+        group = bpy.data.node_groups.get(group_name)
+        node = group.nodes.get(GROUP_STRENGTH) if group is not None else None
+        if node is not None:
+            gpath = 'nodes["%s"].inputs["Scale"].default_value' % GROUP_STRENGTH
+            _remove_drivers(group, gpath)
+            node.inputs["Scale"].default_value = user * k
+            if not linked:
+                _driver(group, gpath, -1, world, path, live_link.strength_expression(k / s_sky))
     return {"sun": s_sun, "sky": s_sky, "strength": strength_now}
 
 
@@ -914,6 +917,77 @@ def _group_interface(group):
     compat.new_group_socket(group, "OUTPUT", "NodeSocketShader", "Shader")
 
 
+class _MapLookups:
+    """What both node groups need to read the maps: the world's mapping stages before a
+    lookup, Environment Texture nodes, and each prefiltered map read as its manifest entry
+    says (cubic B-spline coefficients, pole-safe, or plain)."""
+
+    def __init__(self, nodes, links, stages, blend_path, entries):
+        self.nodes, self.links, self.blend_path, self.entries = nodes, links, blend_path, entries or {}
+        self.tex_stage = next((s for s in stages if s["kind"] == "tex_mapping"), None)
+        self.chain = [s for s in stages if s["kind"] != "tex_mapping"]
+        self.polar_cache = {}
+
+    def lookup_vector(self, socket, y):
+        out = socket
+        for i, st in enumerate(self.chain):
+            n = _copy_stage_node(self.nodes, st, -1350 + 150 * i)
+            n.location.y = y
+            self.links.new(out, n.inputs["Vector"])
+            out = n.outputs["Vector"]
+        return out
+
+    def env_node(self, path, vector, y, label, texture_mapping=True, interpolation="Linear"):
+        n = self.nodes.new("ShaderNodeTexEnvironment")
+        n.image = load_image(path, self.blend_path)
+        n.interpolation = interpolation
+        n.projection = "EQUIRECTANGULAR"
+        n.label = label
+        n.location = (-700, y)
+        if self.tex_stage is not None and texture_mapping:
+            _set_tex_mapping(n, self.tex_stage)
+        self.links.new(vector, n.inputs["Vector"])
+        return n
+
+    def polar(self, vector, key, y):
+        """(theta, h) of `vector` through the texture's mapping, shared by the maps read along
+        the same vector."""
+        if key not in self.polar_cache:
+            self.polar_cache[key] = _polar(self.nodes, self.links,
+                                           _explicit_tex_mapping(self.nodes, self.links, vector, self.tex_stage, y), y)
+        return self.polar_cache[key]
+
+    def lookup(self, path, vector, key, y, label):
+        """The colour of a prefiltered map at `vector`: by the cubic B-spline of its
+        coefficients when its entry says so, else pole-safe when the entry allows."""
+        nodes, links, env_node = self.nodes, self.links, self.env_node
+        e = self.entries.get(label) or {}
+        height = e.get("height")
+        pad = e.get("rows_across_each_pole")
+        cubic = e.get("reader") == "cubic"
+        if cubic and not (isinstance(height, int) and height >= 2 and isinstance(pad, int) and pad >= 0):
+            # read any other way, a file of coefficients would show as a sharpened map
+            raise ValueError("%s: the manifest says it holds cubic B-spline coefficients but gives no "
+                             "valid height and rows_across_each_pole; run Prefilter again" % path)
+        if cubic:
+            theta, horizontal = self.polar(vector, key, y)
+
+            def cubic_env(v):
+                n = env_node(path, v, y, label, texture_mapping=False, interpolation="Cubic")
+                if n.image is not None and tuple(n.image.size)[1:] not in ((height + 2 * pad,), (0,)):
+                    raise ValueError("%s: %d rows, but the manifest says %d (%d and %d across the poles); "
+                                     "run Prefilter again" % (path, n.image.size[1], height + 2 * pad, height, pad))
+                return n
+            return _cubic_lookup(nodes, links, theta, horizontal, height, pad, y, cubic_env).outputs["Color"]
+        means = (e.get("first_row_mean"), e.get("last_row_mean"))
+        if not isinstance(height, int) or height < 2 or not all(
+                isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
+            return env_node(path, vector, y, label).outputs["Color"]
+        theta, horizontal = self.polar(vector, key, y)
+        return _pole_safe_lookup(nodes, links, theta, horizontal, height, means, y,
+                                 lambda v: env_node(path, v, y, label, texture_mapping=False))
+
+
 def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entries=None):
     """The "Prefiltered IBL" shader node group for one world's maps.
 
@@ -943,67 +1017,8 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
     geo.location = (-1600, 400)
     coord = nodes.new("ShaderNodeTexCoord")
     coord.location = (-1600, -400)
-    tex_stage = next((s for s in stages if s["kind"] == "tex_mapping"), None)
-    chain = [s for s in stages if s["kind"] != "tex_mapping"]
-
-    def lookup_vector(socket, y):
-        out = socket
-        for i, st in enumerate(chain):
-            n = _copy_stage_node(nodes, st, -1350 + 150 * i)
-            n.location.y = y
-            links.new(out, n.inputs["Vector"])
-            out = n.outputs["Vector"]
-        return out
-
-    def env_node(path, vector, y, label, texture_mapping=True, interpolation="Linear"):
-        n = nodes.new("ShaderNodeTexEnvironment")
-        n.image = load_image(path, blend_path)
-        n.interpolation = interpolation
-        n.projection = "EQUIRECTANGULAR"
-        n.label = label
-        n.location = (-700, y)
-        if tex_stage is not None and texture_mapping:
-            _set_tex_mapping(n, tex_stage)
-        links.new(vector, n.inputs["Vector"])
-        return n
-
-    polar_cache = {}
-
-    def polar(vector, key, y):
-        """(theta, h) of `vector` through the texture's mapping, shared by the maps read along
-        the same vector."""
-        if key not in polar_cache:
-            polar_cache[key] = _polar(nodes, links, _explicit_tex_mapping(nodes, links, vector, tex_stage, y), y)
-        return polar_cache[key]
-
-    def lookup(path, vector, key, y, label):
-        """The colour of a prefiltered map at `vector`: by the cubic B-spline of its
-        coefficients when its entry says so, else pole-safe when the entry allows."""
-        e = (entries or {}).get(label) or {}
-        height = e.get("height")
-        pad = e.get("rows_across_each_pole")
-        cubic = e.get("reader") == "cubic"
-        if cubic and not (isinstance(height, int) and height >= 2 and isinstance(pad, int) and pad >= 0):
-            # read any other way, a file of coefficients would show as a sharpened map
-            raise ValueError("%s: the manifest says it holds cubic B-spline coefficients but gives no "
-                             "valid height and rows_across_each_pole; run Prefilter again" % path)
-        if cubic:
-            theta, horizontal = polar(vector, key, y)
-
-            def cubic_env(v):
-                n = env_node(path, v, y, label, texture_mapping=False, interpolation="Cubic")
-                if n.image is not None and tuple(n.image.size)[1:] not in ((height + 2 * pad,), (0,)):
-                    raise ValueError("%s: %d rows, but the manifest says %d (%d and %d across the poles); "
-                                     "run Prefilter again" % (path, n.image.size[1], height + 2 * pad, height, pad))
-                return n
-            return _cubic_lookup(nodes, links, theta, horizontal, height, pad, y, cubic_env).outputs["Color"]
-        means = (e.get("first_row_mean"), e.get("last_row_mean"))
-        if not isinstance(height, int) or height < 2 or not all(
-                isinstance(m, (list, tuple)) and len(m) == 3 for m in means):
-            return env_node(path, vector, y, label).outputs["Color"]
-        theta, horizontal = polar(vector, key, y)
-        return _pole_safe_lookup(nodes, links, theta, horizontal, height, means, y,
-                                 lambda v: env_node(path, v, y, label, texture_mapping=False))
+    reader = _MapLookups(nodes, links, stages, blend_path, entries)
+    lookup_vector, env_node, lookup = reader.lookup_vector, reader.env_node, reader.lookup
 
     normal_vec = lookup_vector(geo.outputs["Normal"], 400)
     refl_vec = lookup_vector(coord.outputs["Reflection"], -400)
@@ -1096,6 +1111,428 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
     return group
 
 
+def _principled_interface(group):
+    compat.clear_group_interface(group)
+    s = compat.new_group_socket(group, "INPUT", "NodeSocketColor", "Base Color")
+    s.default_value = (0.8, 0.8, 0.8, 1.0)
+    for name, value, lo, hi, factor in (("Metallic", 0.0, 0.0, 1.0, True), ("Roughness", 0.5, 0.0, 1.0, True),
+                                        ("IOR", 1.5, 1.0, 4.0, False),
+                                        ("Specular IOR Level", 0.5, 0.0, 1.0, True)):
+        s = compat.new_group_socket(group, "INPUT", "NodeSocketFloat", name, factor=factor)
+        s.default_value, s.min_value, s.max_value = value, lo, hi
+    compat.new_group_socket(group, "OUTPUT", "NodeSocketShader", "Shader")
+
+
+def _specular_factor(nodes, links, f0, dfg, x, y, compensate=True):
+    """(F0 A + B) (1 + F_ms (1 - E) / E) per channel of the vector socket f0, with A, B, E_avg
+    the DFG table's R, G, B (dfg.h: Cycles' energy compensation, F_avg = F0 + (1 - F0) / 21,
+    F_ms = F_avg E_avg / (1 - F_avg (1 - E_avg))), and the compensation alone (for the sun's
+    closed form, _sun_term)."""
+    sep = nodes.new("ShaderNodeSeparateXYZ")
+    sep.location = (x, y)
+    links.new(dfg, sep.inputs[0])
+    a, b, e_avg = sep.outputs["X"], sep.outputs["Y"], sep.outputs["Z"]
+
+    def vconst(value, loc):
+        c = nodes.new("ShaderNodeCombineXYZ")
+        c.location = loc
+        if hasattr(value, "is_linked"):
+            for axis in "XYZ":
+                links.new(value, c.inputs[axis])
+        else:
+            for axis in "XYZ":
+                c.inputs[axis].default_value = value
+        return c.outputs["Vector"]
+
+    def vop(op, u, v, loc):
+        n = _vmath(nodes, op, loc)
+        links.new(u, n.inputs[0])
+        links.new(v, n.inputs[1])
+        return n.outputs["Vector"]
+
+    A, B, Eavg = vconst(a, (x + 150, y)), vconst(b, (x + 150, y - 120)), vconst(e_avg, (x + 150, y - 240))
+    one = vconst(1.0, (x + 150, y - 360))
+    single = vop("ADD", vop("MULTIPLY", f0, A, (x + 300, y)), B, (x + 450, y))
+    e = vop("ADD", A, B, (x + 300, y - 120))
+    # F_avg = F0 + (1 - F0) / 21
+    favg = vop("ADD", f0, vop("DIVIDE", vop("SUBTRACT", one, f0, (x + 300, y - 240)), vconst(21.0, (x + 300, y - 300)),
+                                (x + 450, y - 240)), (x + 600, y - 240))
+    # F_ms = F_avg E_avg / (1 - F_avg (1 - E_avg))
+    one_minus_eavg = vop("SUBTRACT", one, Eavg, (x + 450, y - 360))
+    fms = vop("DIVIDE", vop("MULTIPLY", favg, Eavg, (x + 750, y - 240)),
+              vop("SUBTRACT", one, vop("MULTIPLY", favg, one_minus_eavg, (x + 600, y - 360)), (x + 750, y - 360)),
+              (x + 900, y - 240))
+    # 1 + F_ms (1 - E) / E, with E at least 1e-4 (the table's E is 0.3 at worst)
+    e_safe = _vmath(nodes, "MAXIMUM", (x + 450, y - 120))
+    links.new(e, e_safe.inputs[0])
+    e_safe.inputs[1].default_value = (1e-4, 1e-4, 1e-4)
+    missing = vop("DIVIDE", vop("SUBTRACT", one, e_safe.outputs["Vector"], (x + 600, y - 120)), e_safe.outputs["Vector"],
+                  (x + 750, y - 120))
+    comp = vop("ADD", one, vop("MULTIPLY", fms, missing, (x + 1050, y - 200)), (x + 1200, y - 200))
+    if not compensate:
+        return single, one
+    return vop("MULTIPLY", single, comp, (x + 1350, y)), comp
+
+
+def build_principled_group(maps, stages, strength, blend_path, dfg_path, name=PRINCIPLED_GROUP_NAME, entries=None,
+                           fetch="frostbite", sun=None):
+    """The "Prefiltered IBL (Principled)" shader node group: the Principled BSDF's diffuse and
+    GGX specular lit by the prefiltered maps, by the split sum (Karis 2013; docs/ggx.md).
+
+    maps: {lobe_name: path} with "diffuse", any "ggx_<r>" and optionally "mirror" (roughness
+    0, the source map itself); dfg_path: the table of ibl_dfg_write (R = A, G = B, B = E_avg;
+    columns n.v, rows roughness, the smoothest at the top). Inputs Base Color, Metallic,
+    Roughness, IOR, Specular IOR Level; output an Emission shader of strength 1 whose colour is
+      strength * ((1 - Metallic) Base Color D(N) (1 - S(F0_d)) + P(d, r) S(F0)),
+    D the diffuse map at the world normal, P the GGX maps blended linearly in roughness between
+    the two levels around r and read at d (the mirror direction, or with fetch="frostbite"
+    Lagarde & de Rousiers 2014's dominant direction), F0_d = ((IOR - 1) / (IOR + 1))^2 2 Level,
+    F0 = mix(F0_d, Base Color, Metallic), S = _specular_factor (the DFG table at (n.v, r)).
+    sun: None, or {"direction" (world, unit), "irradiance" (RGB), "half_angle" (radians)} of the
+    split-off sun, added in closed form (_sun_term); the maps are then the residual's.
+    """
+    group = bpy.data.node_groups.get(name)
+    if group is None or group.bl_idname != "ShaderNodeTree":
+        group = bpy.data.node_groups.new(name, "ShaderNodeTree")
+    group.use_fake_user = True
+    old_images = [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
+    group.nodes.clear()
+    _principled_interface(group)
+    nodes, links = group.nodes, group.links
+    gin = nodes.new("NodeGroupInput")
+    gin.location = (-2200, 0)
+    gout = nodes.new("NodeGroupOutput")
+    gout.location = (1900, 0)
+    geo = nodes.new("ShaderNodeNewGeometry")
+    geo.location = (-2200, 400)
+    coord = nodes.new("ShaderNodeTexCoord")
+    coord.location = (-2200, -400)
+    reader = _MapLookups(nodes, links, stages, blend_path, entries)
+
+    # r = clamp(Roughness), mu = clamp(N.V, 1e-4, 1)
+    r = _math(nodes, "MAXIMUM", None, 0.0, (-2000, -700), use_clamp=True)
+    links.new(gin.outputs["Roughness"], r.inputs[0])
+    dot = _vmath(nodes, "DOT_PRODUCT", (-2000, 200))
+    links.new(geo.outputs["Normal"], dot.inputs[0])
+    links.new(geo.outputs["Incoming"], dot.inputs[1])
+    mu = _math(nodes, "MAXIMUM", None, 1e-4, (-1850, 200), use_clamp=True)
+    links.new(dot.outputs["Value"], mu.inputs[0])
+
+    # the DFG table at (mu, 1 - r): row 0 of the file (the smoothest) is the image's top
+    flip = _math(nodes, "SUBTRACT", 1.0, None, (-1850, -700))
+    links.new(r.outputs[0], flip.inputs[1])
+    uv = nodes.new("ShaderNodeCombineXYZ")
+    uv.location = (-1700, 100)
+    links.new(mu.outputs[0], uv.inputs["X"])
+    links.new(flip.outputs[0], uv.inputs["Y"])
+    tex = nodes.new("ShaderNodeTexImage")
+    tex.location = (-1550, 100)
+    tex.label = "DFG table"
+    tex.image = load_image(dfg_path, blend_path)
+    tex.image.colorspace_settings.name = "Non-Color"
+    tex.interpolation = "Linear"
+    tex.extension = "EXTEND"
+    links.new(uv.outputs["Vector"], tex.inputs["Vector"])
+    dfg = tex.outputs["Color"]
+
+    # F0_d = min(1, ((IOR - 1) / (IOR + 1))^2 * 2 * Level); F0 = mix(F0_d, Base Color, Metallic)
+    num = _math(nodes, "SUBTRACT", None, 1.0, (-2000, -900))
+    links.new(gin.outputs["IOR"], num.inputs[0])
+    den = _math(nodes, "ADD", None, 1.0, (-2000, -950))
+    links.new(gin.outputs["IOR"], den.inputs[0])
+    q = _math(nodes, "DIVIDE", None, None, (-1850, -900))
+    links.new(num.outputs[0], q.inputs[0])
+    links.new(den.outputs[0], q.inputs[1])
+    q2 = _math(nodes, "POWER", None, 2.0, (-1700, -900))
+    links.new(q.outputs[0], q2.inputs[0])
+    lvl = _math(nodes, "MULTIPLY", None, 2.0, (-1700, -950))
+    links.new(gin.outputs["Specular IOR Level"], lvl.inputs[0])
+    fd0 = _math(nodes, "MULTIPLY", None, None, (-1550, -900), use_clamp=True)
+    links.new(q2.outputs[0], fd0.inputs[0])
+    links.new(lvl.outputs[0], fd0.inputs[1])
+    fd0_vec = nodes.new("ShaderNodeCombineXYZ")
+    fd0_vec.location = (-1400, -900)
+    for axis in "XYZ":
+        links.new(fd0.outputs[0], fd0_vec.inputs[axis])
+    # fd0 + Metallic (Base Color - fd0)
+    d = _vmath(nodes, "SUBTRACT", (-1250, -900))
+    links.new(gin.outputs["Base Color"], d.inputs[0])
+    links.new(fd0_vec.outputs["Vector"], d.inputs[1])
+    sc = _vmath(nodes, "SCALE", (-1100, -900))
+    links.new(d.outputs["Vector"], sc.inputs[0])
+    links.new(gin.outputs["Metallic"], sc.inputs["Scale"])
+    ad = _vmath(nodes, "ADD", (-950, -900))
+    links.new(fd0_vec.outputs["Vector"], ad.inputs[0])
+    links.new(sc.outputs["Vector"], ad.inputs[1])
+    f0_out = ad.outputs["Vector"]
+    # Cycles from Blender 4.0 (Principled v2) compensates single scattering's energy loss and
+    # lays the diffuse under the dielectric specular (weighted by 1 - its albedo); 3.x does
+    # neither (its GGX is single scattering, its diffuse added beside the specular)
+    v4 = compat.at_least(4)
+    spec_factor, spec_comp = _specular_factor(nodes, links, f0_out, dfg, -1100, -1200, compensate=v4)
+    diel_factor, _ = _specular_factor(nodes, links, fd0_vec.outputs["Vector"], dfg, -1100, -1700, compensate=v4)
+    if not v4:
+        zero = nodes.new("ShaderNodeCombineXYZ")
+        zero.location = (-1100, -1900)
+        diel_factor = zero.outputs["Vector"]
+
+    # the fetch direction: R, or normalize(N + f (R - N)), f = s (sqrt(s) + alpha), s = 1 - alpha
+    refl = coord.outputs["Reflection"]
+    if fetch == "frostbite":
+        alpha = _math(nodes, "POWER", None, 2.0, (-1850, -500))
+        links.new(r.outputs[0], alpha.inputs[0])
+        s_ = _math(nodes, "SUBTRACT", 1.0, None, (-1700, -500))
+        links.new(alpha.outputs[0], s_.inputs[1])
+        rt = _math(nodes, "SQRT", None, None, (-1550, -500))
+        links.new(s_.outputs[0], rt.inputs[0])
+        sa = _math(nodes, "ADD", None, None, (-1400, -500))
+        links.new(rt.outputs[0], sa.inputs[0])
+        links.new(alpha.outputs[0], sa.inputs[1])
+        fac = _math(nodes, "MULTIPLY", None, None, (-1250, -500))
+        links.new(s_.outputs[0], fac.inputs[0])
+        links.new(sa.outputs[0], fac.inputs[1])
+        d = _vmath(nodes, "SUBTRACT", (-1850, -400))
+        links.new(coord.outputs["Reflection"], d.inputs[0])
+        links.new(geo.outputs["Normal"], d.inputs[1])
+        sc = _vmath(nodes, "SCALE", (-1100, -400))
+        links.new(d.outputs["Vector"], sc.inputs[0])
+        links.new(fac.outputs[0], sc.inputs["Scale"])
+        ad = _vmath(nodes, "ADD", (-950, -400))
+        links.new(geo.outputs["Normal"], ad.inputs[0])
+        links.new(sc.outputs["Vector"], ad.inputs[1])
+        nrm = _vmath(nodes, "NORMALIZE", (-800, -400))
+        links.new(ad.outputs["Vector"], nrm.inputs[0])
+        refl = nrm.outputs["Vector"]
+    normal_vec = reader.lookup_vector(geo.outputs["Normal"], 400)
+    fetch_vec = reader.lookup_vector(refl, -400)
+    diffuse_color = reader.lookup(maps["diffuse"], normal_vec, "normal", 500, "diffuse")
+
+    levels = sorted((lobes_mod.ggx_roughness(n), n, p) for n, p in maps.items() if n.startswith(lobes_mod.GGX_PREFIX))
+    if maps.get("mirror"):
+        levels.insert(0, (0.0, "mirror", maps["mirror"]))
+    spec_color = None
+    y = -300
+    for i, (level, lobe_name, path) in enumerate(levels):
+        color = (reader.env_node(path, fetch_vec, y - 250 * i, lobe_name).outputs["Color"]
+                 if lobe_name == "mirror" else reader.lookup(path, fetch_vec, "fetch", y - 250 * i, lobe_name))
+        if spec_color is None:
+            spec_color = color
+            continue
+        rise = nodes.new("ShaderNodeMapRange")
+        rise.location = (400, y - 250 * i)
+        rise.clamp = True
+        rise.inputs["From Min"].default_value = levels[i - 1][0]
+        rise.inputs["From Max"].default_value = level
+        rise.inputs["To Min"].default_value = 0.0
+        rise.inputs["To Max"].default_value = 1.0
+        links.new(r.outputs[0], rise.inputs["Value"])
+        d = _vmath(nodes, "SUBTRACT", (550, y - 250 * i))
+        links.new(color, d.inputs[0])
+        links.new(spec_color, d.inputs[1])
+        sc = _vmath(nodes, "SCALE", (700, y - 250 * i))
+        links.new(d.outputs["Vector"], sc.inputs[0])
+        links.new(rise.outputs["Result"], sc.inputs["Scale"])
+        ad = _vmath(nodes, "ADD", (850, y - 250 * i))
+        links.new(spec_color, ad.inputs[0])
+        links.new(sc.outputs["Vector"], ad.inputs[1])
+        spec_color = ad.outputs["Vector"]
+
+    # diffuse: (1 - Metallic) Base Color D(N) (1 - S(F0_d))
+    one_minus_m = _math(nodes, "SUBTRACT", 1.0, None, (900, 500))
+    links.new(gin.outputs["Metallic"], one_minus_m.inputs[1])
+    diff = _vmath(nodes, "MULTIPLY", (1000, 400))
+    links.new(gin.outputs["Base Color"], diff.inputs[0])
+    links.new(diffuse_color, diff.inputs[1])
+    below = _vmath(nodes, "SUBTRACT", (1000, 250))
+    below.inputs[0].default_value = (1.0, 1.0, 1.0)
+    links.new(diel_factor, below.inputs[1])
+    diff2 = _vmath(nodes, "MULTIPLY", (1150, 400))
+    links.new(diff.outputs["Vector"], diff2.inputs[0])
+    links.new(below.outputs["Vector"], diff2.inputs[1])
+    diff3 = _vmath(nodes, "SCALE", (1300, 400))
+    links.new(diff2.outputs["Vector"], diff3.inputs[0])
+    links.new(one_minus_m.outputs[0], diff3.inputs["Scale"])
+    colour = diff3.outputs["Vector"]
+    if spec_color is not None:
+        spec = _vmath(nodes, "MULTIPLY", (1150, -300))
+        links.new(spec_color, spec.inputs[0])
+        links.new(spec_factor, spec.inputs[1])
+        total = _vmath(nodes, "ADD", (1450, 0))
+        links.new(colour, total.inputs[0])
+        links.new(spec.outputs["Vector"], total.inputs[1])
+        colour = total.outputs["Vector"]
+    if sun is not None:
+        sun_colour = _sun_term(nodes, links, sun, geo.outputs["Normal"], geo.outputs["Incoming"],
+                               coord.outputs["Reflection"], mu.outputs[0],
+                               r.outputs[0], f0_out, spec_comp, diel_factor, gin.outputs["Base Color"],
+                               one_minus_m.outputs[0], -1100, -2300)
+        total = _vmath(nodes, "ADD", (1500, -150))
+        links.new(colour, total.inputs[0])
+        links.new(sun_colour, total.inputs[1])
+        colour = total.outputs["Vector"]
+    k = _vmath(nodes, "SCALE", (1600, 200))
+    k.name = k.label = GROUP_STRENGTH
+    k.inputs["Scale"].default_value = float(strength)
+    links.new(colour, k.inputs[0])
+    emit = nodes.new("ShaderNodeEmission")
+    emit.location = (1750, 0)
+    emit.inputs["Strength"].default_value = 1.0
+    links.new(k.outputs["Vector"], emit.inputs["Color"])
+    links.new(emit.outputs["Emission"], gout.inputs["Shader"])
+    group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
+    group["prefiltered_ibl_sun"] = sun is not None
+    for old in old_images:
+        _remove_image(old)
+    return group
+
+
+def _sun_term(nodes, links, sun, normal, incoming, refl, mu, rough, f0, comp, diel_factor, base, one_minus_m, x, y):
+    """The split-off sun in closed form: E_sun (BRDF) (n.l) for the Principled BSDF's two layers,
+        specular  E_sun (alpha / alpha')^2 D(h_p) G2(n.l_p, n.v) F(v.h_p) / (4 n.v) comp,
+        diffuse   E_sun (1 - Metallic) Base Color (1 - S(F0_d)) max(0, n.l) / pi,
+    with ggx.h's D and height-correlated G2, Schlick's F and comp the energy compensation of
+    _specular_factor. The disk of half-angle theta_s is taken by its representative point
+    (Karis 2013, "Real shading in Unreal Engine 4", area lights): l_p is the direction of the
+    disk closest to the mirror direction R (R itself inside the disk), h_p = normalize(l_p + v),
+    and (alpha / alpha')^2 with alpha' = min(1, alpha + theta_s / 2) keeps the highlight's
+    energy, so a sharp metal shows the disk's flat top and a rough one the lobe. The maps the
+    group reads are then the residual's, without the sun."""
+    l = tuple(float(c) for c in sun["direction"])
+    e_sun = tuple(float(c) for c in sun["irradiance"])
+    half = float(sun.get("half_angle", 0.0))
+
+    def m(op, a=None, b=None, loc=(0, 0), clamp=False):
+        n = _math(nodes, op, None if hasattr(a, "is_linked") else a, None if hasattr(b, "is_linked") else b, loc, clamp)
+        if hasattr(a, "is_linked"):
+            links.new(a, n.inputs[0])
+        if hasattr(b, "is_linked"):
+            links.new(b, n.inputs[1])
+        return n.outputs[0]
+
+    def dot_const(vec, const, loc):
+        d = _vmath(nodes, "DOT_PRODUCT", loc)
+        links.new(vec, d.inputs[0])
+        d.inputs[1].default_value = const
+        return d.outputs["Value"]
+
+    nl_raw = dot_const(normal, l, (x, y))
+    nl = m("MAXIMUM", nl_raw, 0.0, (x + 150, y))
+    # the representative point: l_p = R inside the disk, else the disk's edge toward R,
+    # L cos theta_s + T sin theta_s with T = normalize(R - L (R.L))
+    c_rl = dot_const(refl, l, (x - 300, y - 700))
+    lvec = nodes.new("ShaderNodeCombineXYZ")
+    lvec.location = (x - 300, y - 760)
+    for axis, c in zip("XYZ", l):
+        lvec.inputs[axis].default_value = c
+    l_par = _vmath(nodes, "SCALE", (x - 150, y - 700))
+    links.new(lvec.outputs["Vector"], l_par.inputs[0])
+    links.new(c_rl, l_par.inputs["Scale"])
+    t_raw = _vmath(nodes, "SUBTRACT", (x, y - 700))
+    links.new(refl, t_raw.inputs[0])
+    links.new(l_par.outputs["Vector"], t_raw.inputs[1])
+    t_dir = _vmath(nodes, "NORMALIZE", (x + 150, y - 700))
+    links.new(t_raw.outputs["Vector"], t_dir.inputs[0])
+    t_s = _vmath(nodes, "SCALE", (x + 300, y - 700))
+    links.new(t_dir.outputs["Vector"], t_s.inputs[0])
+    t_s.inputs["Scale"].default_value = math.sin(half)
+    edge = _vmath(nodes, "ADD", (x + 450, y - 700))
+    links.new(t_s.outputs["Vector"], edge.inputs[0])
+    edge.inputs[1].default_value = tuple(c * math.cos(half) for c in l)
+    inside = m("GREATER_THAN", c_rl, math.cos(half) - 1e-12, (x + 150, y - 800))
+    to_r = _vmath(nodes, "SUBTRACT", (x + 600, y - 760))
+    links.new(refl, to_r.inputs[0])
+    links.new(edge.outputs["Vector"], to_r.inputs[1])
+    to_r_s = _vmath(nodes, "SCALE", (x + 750, y - 760))
+    links.new(to_r.outputs["Vector"], to_r_s.inputs[0])
+    links.new(inside, to_r_s.inputs["Scale"])
+    lp_raw = _vmath(nodes, "ADD", (x + 900, y - 700))
+    links.new(edge.outputs["Vector"], lp_raw.inputs[0])
+    links.new(to_r_s.outputs["Vector"], lp_raw.inputs[1])
+    lp = _vmath(nodes, "NORMALIZE", (x + 1050, y - 700))
+    links.new(lp_raw.outputs["Vector"], lp.inputs[0])
+    nlp = _vmath(nodes, "DOT_PRODUCT", (x + 1200, y - 700))
+    links.new(normal, nlp.inputs[0])
+    links.new(lp.outputs["Vector"], nlp.inputs[1])
+    # h_p = normalize(l_p + v)
+    hv = _vmath(nodes, "ADD", (x, y - 100))
+    links.new(incoming, hv.inputs[0])
+    links.new(lp.outputs["Vector"], hv.inputs[1])
+    hn = _vmath(nodes, "NORMALIZE", (x + 150, y - 100))
+    links.new(hv.outputs["Vector"], hn.inputs[0])
+    nh = _vmath(nodes, "DOT_PRODUCT", (x + 300, y - 100))
+    links.new(normal, nh.inputs[0])
+    links.new(hn.outputs["Vector"], nh.inputs[1])
+    vh = _vmath(nodes, "DOT_PRODUCT", (x + 300, y - 160))
+    links.new(incoming, vh.inputs[0])
+    links.new(hn.outputs["Vector"], vh.inputs[1])
+    nh_c = m("MAXIMUM", nh.outputs["Value"], 0.0, (x + 450, y - 100))
+    vh_c = m("MAXIMUM", vh.outputs["Value"], 0.0, (x + 450, y - 160), clamp=True)
+    alpha = m("POWER", rough, 2.0, (x, y - 250))
+    alpha_w = m("ADD", alpha, 0.5 * half, (x + 150, y - 250), clamp=True)
+    alpha_d = m("MAXIMUM", alpha, 1e-4, (x + 150, y - 300))
+    # D = a^2 / (pi ((a^2 - 1) c^2 + 1)^2) at h_p, a = alpha, times (alpha / alpha')^2
+    a2 = m("MULTIPLY", alpha_d, alpha_d, (x + 300, y - 250))
+    c2 = m("MULTIPLY", nh_c, nh_c, (x + 600, y - 100))
+    q = m("MULTIPLY_ADD", m("SUBTRACT", a2, 1.0, (x + 450, y - 250)), c2, (x + 750, y - 250))
+    q.node.inputs[2].default_value = 1.0
+    q2 = m("MULTIPLY", q, q, (x + 900, y - 250))
+    d_pt = m("DIVIDE", a2, m("MULTIPLY", q2, math.pi, (x + 1050, y - 300)), (x + 1200, y - 250))
+    ratio = m("DIVIDE", alpha_d, alpha_w, (x + 1050, y - 350))
+    d_ = m("MULTIPLY", d_pt, m("MULTIPLY", ratio, ratio, (x + 1200, y - 350)), (x + 1350, y - 250))
+
+    # Lambda(c) = (sqrt(1 + alpha^2 (1 - c^2) / c^2) - 1) / 2, for c = n.l and n.v
+    def lam(c, yy):
+        cc = m("MAXIMUM", c, 1e-4, (x, yy))
+        c2_ = m("MULTIPLY", cc, cc, (x + 150, yy))
+        t2 = m("DIVIDE", m("SUBTRACT", 1.0, c2_, (x + 300, yy)), c2_, (x + 450, yy))
+        a_2 = m("MULTIPLY", alpha, alpha, (x + 300, yy - 40))
+        inner = m("MULTIPLY_ADD", a_2, t2, (x + 600, yy))
+        inner.node.inputs[2].default_value = 1.0
+        return m("MULTIPLY", m("SUBTRACT", m("SQRT", inner, None, (x + 750, yy)), 1.0, (x + 900, yy)), 0.5,
+                 (x + 1050, yy))
+    g2 = m("DIVIDE", 1.0, m("ADD", m("ADD", lam(nlp.outputs["Value"], y - 400), lam(mu, y - 480), (x + 1200, y - 440)), 1.0,
+                            (x + 1350, y - 440)), (x + 1500, y - 440))
+    # scalar part: D G2 / (4 n.v), and 0 where the sun is below the surface
+    lit = m("GREATER_THAN", nl_raw, 0.0, (x + 150, y + 60))
+    spec_s = m("MULTIPLY", m("DIVIDE", m("MULTIPLY", d_, g2, (x + 1650, y - 300)), m("MULTIPLY", mu, 4.0, (x + 1500, y - 520)),
+                             (x + 1800, y - 300)), lit, (x + 1950, y - 300))
+    # F = F0 + (1 - F0)(1 - v.h)^5, per channel
+    fc = m("POWER", m("SUBTRACT", 1.0, vh_c, (x + 600, y - 160)), 5.0, (x + 750, y - 160))
+    one_minus_f0 = _vmath(nodes, "SUBTRACT", (x + 600, y - 600))
+    one_minus_f0.inputs[0].default_value = (1.0, 1.0, 1.0)
+    links.new(f0, one_minus_f0.inputs[1])
+    fcs = _vmath(nodes, "SCALE", (x + 750, y - 600))
+    links.new(one_minus_f0.outputs["Vector"], fcs.inputs[0])
+    links.new(fc, fcs.inputs["Scale"])
+    fres = _vmath(nodes, "ADD", (x + 900, y - 600))
+    links.new(f0, fres.inputs[0])
+    links.new(fcs.outputs["Vector"], fres.inputs[1])
+    spec = _vmath(nodes, "SCALE", (x + 2100, y - 400))
+    links.new(fres.outputs["Vector"], spec.inputs[0])
+    links.new(spec_s, spec.inputs["Scale"])
+    spec_c = _vmath(nodes, "MULTIPLY", (x + 2250, y - 400))
+    links.new(spec.outputs["Vector"], spec_c.inputs[0])
+    links.new(comp, spec_c.inputs[1])
+    # diffuse: (1 - Metallic) Base Color (1 - S(F0_d)) n.l / pi
+    below = _vmath(nodes, "SUBTRACT", (x + 1950, y + 100))
+    below.inputs[0].default_value = (1.0, 1.0, 1.0)
+    links.new(diel_factor, below.inputs[1])
+    dif = _vmath(nodes, "MULTIPLY", (x + 2100, y + 100))
+    links.new(base, dif.inputs[0])
+    links.new(below.outputs["Vector"], dif.inputs[1])
+    dif_s = _vmath(nodes, "SCALE", (x + 2250, y + 100))
+    links.new(dif.outputs["Vector"], dif_s.inputs[0])
+    links.new(m("MULTIPLY", m("MULTIPLY", nl, 1.0 / math.pi, (x + 1950, y + 160)), one_minus_m, (x + 2100, y + 160)),
+              dif_s.inputs["Scale"])
+    both = _vmath(nodes, "ADD", (x + 2400, y))
+    links.new(dif_s.outputs["Vector"], both.inputs[0])
+    links.new(spec_c.outputs["Vector"], both.inputs[1])
+    out = _vmath(nodes, "MULTIPLY", (x + 2550, y))
+    links.new(both.outputs["Vector"], out.inputs[0])
+    out.inputs[1].default_value = e_sun
+    return out.outputs["Vector"]
+
+
 def set_preview(world, rgba):
     """The analysis's preview (preview.py: the map, its sun outlined) as a packed image."""
     settings = world.prefiltered_ibl
@@ -1175,12 +1612,14 @@ def restore(scene, world):
     coll = bpy.data.collections.get(COLLECTION)
     if coll is not None and not coll.objects and not coll.children:
         bpy.data.collections.remove(coll)
-    group = bpy.data.node_groups.get(GROUP_NAME)
     group_images = []
     kept_group = False
-    if group is not None:
+    for group_name in GROUP_NAMES:
+        group = bpy.data.node_groups.get(group_name)
+        if group is None:
+            continue
         if group.users - (1 if group.use_fake_user else 0) == 0:
-            group_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
+            group_images += [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
             bpy.data.node_groups.remove(group)
         else:
             # materials use it: it keeps following the (now unscaled) Background strength

@@ -76,6 +76,11 @@ foreach(_line IN LISTS _version_lines)
   if(_depth MATCHES "full|eevee")
     ibl_addon_test(${_version} eevee sunrise 1 900 "${_args}")
   endif()
+  # The "Prefiltered IBL (Principled)" group against Cycles' own Principled BSDF on eight
+  # spheres (roughness 0.1-1, metallic 0 and 1), on every version: sunrise (a small sun, split
+  # off and added in closed form) and studio (a softbox).
+  ibl_addon_test(${_version} principled sunrise 256 600 "${_args}")
+  ibl_addon_test(${_version} principled studio 256 600 "${_args}")
   # The threaded path (modal operator, worker thread, status-bar progress, Cancel) needs a real
   # window: the Blender binary under Xvfb (Debian package xvfb); a bpy module has no window.
   if(_source STREQUAL "debian")

@@ -84,7 +84,8 @@ def farm_checks(args, out, env, project=None, farm_job=None):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--zip", required=True)
-    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat", "eevee", "artist"])
+    ap.add_argument("--case", required=True, choices=["sun", "nosun", "errors", "ui", "smoke", "compat", "eevee", "artist",
+                                                        "principled"])
     ap.add_argument("--map", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--samples", type=int, default=256)
@@ -148,7 +149,8 @@ def main():
     else:
         script = {"compat": "blender_compat_checks.py",
                   "eevee": "blender_eevee_checks.py",
-                  "artist": "blender_artist_checks.py"}.get(args.case, "blender_addon_checks.py")
+                  "artist": "blender_artist_checks.py",
+                  "principled": "blender_principled_checks.py"}.get(args.case, "blender_addon_checks.py")
         cmd = blender_command(args, os.path.join(here, script), [job_path])
     start = time.monotonic()
     try:
