@@ -66,33 +66,37 @@ def lobe_for_roughness(roughness):
     return quantize_exponent(n)
 
 
-def lobes_for_roughnesses(roughnesses, include_diffuse=True):
-    """The sorted, deduplicated lobes for a scene's roughness values.
-
-    "diffuse" first (if asked), then exponents ascending, then "mirror".
-    Roughness values that are None or not finite are skipped.
-    """
-    exps = set()
+def _lobes_for(roughnesses, lobe_of, order, include_diffuse):
+    """"diffuse" (if asked), the deduplicated lobe_of(r) of the finite roughness values sorted
+    by `order`, then "mirror" if any of them is a mirror. None and non-numbers are skipped."""
+    levels = set()
     mirror = False
     for r in roughnesses:
-        if r is None:
-            continue
         try:
             r = float(r)
         except (TypeError, ValueError):
             continue
         if not math.isfinite(r):
             continue
-        lobe = lobe_for_roughness(r)
+        lobe = lobe_of(r)
         if lobe == MIRROR:
             mirror = True
         else:
-            exps.add(lobe)
+            levels.add(lobe)
     out = [DIFFUSE] if include_diffuse else []
-    out.extend(sorted(exps))
+    out.extend(sorted(levels, key=order))
     if mirror:
         out.append(MIRROR)
     return out
+
+
+def lobes_for_roughnesses(roughnesses, include_diffuse=True):
+    """The sorted, deduplicated lobes for a scene's roughness values.
+
+    "diffuse" first (if asked), then exponents ascending, then "mirror".
+    Roughness values that are None or not finite are skipped.
+    """
+    return _lobes_for(roughnesses, lobe_for_roughness, float, include_diffuse)
 
 
 def ggx_lobe_for_roughness(roughness):
@@ -120,25 +124,7 @@ def ggx_lobes_for_roughnesses(roughnesses, include_diffuse=True):
     """The sorted, deduplicated GGX lobes for a scene's roughness values: "diffuse" first (if
     asked), then "ggx_<r>" by roughness ascending, then "mirror" if any is below half a step.
     Values that are None or not finite are skipped."""
-    levels = set()
-    mirror = False
-    for r in roughnesses:
-        try:
-            r = float(r)
-        except (TypeError, ValueError):
-            continue
-        if not math.isfinite(r):
-            continue
-        lobe = ggx_lobe_for_roughness(r)
-        if lobe == MIRROR:
-            mirror = True
-        else:
-            levels.add(lobe)
-    out = [DIFFUSE] if include_diffuse else []
-    out.extend(sorted(levels, key=ggx_roughness))
-    if mirror:
-        out.append(MIRROR)
-    return out
+    return _lobes_for(roughnesses, ggx_lobe_for_roughness, ggx_roughness, include_diffuse)
 
 
 def lobe_name(lobe):

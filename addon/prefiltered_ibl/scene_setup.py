@@ -988,6 +988,63 @@ class _MapLookups:
                                  lambda v: env_node(path, v, y, label, texture_mapping=False))
 
 
+def _fresh_group(name, interface, x_in, x_out):
+    """The shader node group `name`, emptied (made if missing) with a fake user (a group no
+    material uses yet is still saved with the .blend), its sockets set by interface(group),
+    and its Group Input / Output, Geometry and Texture Coordinate nodes; also the names of the
+    images it read before (to remove once no node uses them)."""
+    group = bpy.data.node_groups.get(name)
+    if group is None or group.bl_idname != "ShaderNodeTree":
+        group = bpy.data.node_groups.new(name, "ShaderNodeTree")
+    group.use_fake_user = True
+    old_images = [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
+    group.nodes.clear()
+    interface(group)
+    nodes = group.nodes
+    gin = nodes.new("NodeGroupInput")
+    gin.location = (x_in, 0)
+    gout = nodes.new("NodeGroupOutput")
+    gout.location = (x_out, 0)
+    geo = nodes.new("ShaderNodeNewGeometry")
+    geo.location = (x_in, 400)
+    coord = nodes.new("ShaderNodeTexCoord")
+    coord.location = (x_in, -400)
+    return group, old_images, gin, gout, geo, coord
+
+
+def _blend_levels(nodes, links, levels, t, read, x):
+    """The maps of `levels` [(level, name, path)], ascending, blended linearly in the socket t:
+    exactly the map at its level, between two levels the mix of both, clamped beyond the ends.
+    read(path, name, y) gives a map's colour socket. None without levels."""
+    color = None
+    y = -300
+    for i, (level, name, path) in enumerate(levels):
+        c = read(path, name, y - 250 * i)
+        if color is None:
+            color = c
+            continue
+        rise = nodes.new("ShaderNodeMapRange")
+        rise.location = (x, y - 250 * i)
+        rise.clamp = True
+        rise.inputs["From Min"].default_value = levels[i - 1][0]
+        rise.inputs["From Max"].default_value = level
+        rise.inputs["To Min"].default_value = 0.0
+        rise.inputs["To Max"].default_value = 1.0
+        links.new(t, rise.inputs["Value"])
+        # color = color + rise * (c - color)
+        d = _vmath(nodes, "SUBTRACT", (x + 150, y - 250 * i))
+        links.new(c, d.inputs[0])
+        links.new(color, d.inputs[1])
+        sc = _vmath(nodes, "SCALE", (x + 300, y - 250 * i))
+        links.new(d.outputs["Vector"], sc.inputs[0])
+        links.new(rise.outputs["Result"], sc.inputs["Scale"])
+        ad = _vmath(nodes, "ADD", (x + 450, y - 250 * i))
+        links.new(color, ad.inputs[0])
+        links.new(sc.outputs["Vector"], ad.inputs[1])
+        color = ad.outputs["Vector"]
+    return color
+
+
 def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entries=None):
     """The "Prefiltered IBL" shader node group for one world's maps.
 
@@ -1000,23 +1057,8 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
     world normal, P the Phong maps at the world reflection vector, interpolated linearly in
     log4(exponent) between the two maps that bracket the roughness's exponent.
     """
-    group = bpy.data.node_groups.get(name)
-    if group is None or group.bl_idname != "ShaderNodeTree":
-        group = bpy.data.node_groups.new(name, "ShaderNodeTree")
-    # a fake user: a group no material uses yet is still saved with the .blend
-    group.use_fake_user = True
-    old_images = [n.image.name for n in group.nodes if n.type == "TEX_ENVIRONMENT" and n.image]
-    group.nodes.clear()
-    _group_interface(group)
+    group, old_images, gin, gout, geo, coord = _fresh_group(name, _group_interface, -1600, 900)
     nodes, links = group.nodes, group.links
-    gin = nodes.new("NodeGroupInput")
-    gin.location = (-1600, 0)
-    gout = nodes.new("NodeGroupOutput")
-    gout.location = (900, 0)
-    geo = nodes.new("ShaderNodeNewGeometry")
-    geo.location = (-1600, 400)
-    coord = nodes.new("ShaderNodeTexCoord")
-    coord.location = (-1600, -400)
     reader = _MapLookups(nodes, links, stages, blend_path, entries)
     lookup_vector, env_node, lookup = reader.lookup_vector, reader.env_node, reader.lookup
 
@@ -1048,34 +1090,10 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         links.new(n.outputs[0], n1.inputs[0])
         t = _math(nodes, "LOGARITHM", None, 4.0, (-600, -800))
         links.new(n1.outputs[0], t.inputs[0])
-        y = -300
-        for i, (level, lobe_name, path) in enumerate(levels):
-            # the mirror is the source map itself, read as Cycles reads the world
-            color = (env_node(path, refl_vec, y - 250 * i, lobe_name).outputs["Color"]
-                     if lobe_name == "mirror" else lookup(path, refl_vec, "reflection", y - 250 * i, lobe_name))
-            if spec_color is None:
-                spec_color = color
-                continue
-            prev = levels[i - 1][0]
-            rise = nodes.new("ShaderNodeMapRange")
-            rise.location = (-400, y - 250 * i)
-            rise.clamp = True
-            rise.inputs["From Min"].default_value = prev
-            rise.inputs["From Max"].default_value = level
-            rise.inputs["To Min"].default_value = 0.0
-            rise.inputs["To Max"].default_value = 1.0
-            links.new(t.outputs[0], rise.inputs["Value"])
-            # spec = spec + rise * (env - spec)
-            d = _vmath(nodes, "SUBTRACT", (-200, y - 250 * i))
-            links.new(color, d.inputs[0])
-            links.new(spec_color, d.inputs[1])
-            sc = _vmath(nodes, "SCALE", (-50, y - 250 * i))
-            links.new(d.outputs["Vector"], sc.inputs[0])
-            links.new(rise.outputs["Result"], sc.inputs["Scale"])
-            ad = _vmath(nodes, "ADD", (100, y - 250 * i))
-            links.new(spec_color, ad.inputs[0])
-            links.new(sc.outputs["Vector"], ad.inputs[1])
-            spec_color = ad.outputs["Vector"]
+        # the mirror is the source map itself, read as Cycles reads the world
+        spec_color = _blend_levels(nodes, links, levels, t.outputs[0], lambda path, name, y: (
+            env_node(path, refl_vec, y, name).outputs["Color"] if name == "mirror"
+            else lookup(path, refl_vec, "reflection", y, name)), -400)
     # colour = strength * (diff + Mix (spec - diff))
     diff = _vmath(nodes, "MULTIPLY", (200, 300))
     links.new(gin.outputs["Albedo"], diff.inputs[0])
@@ -1191,22 +1209,8 @@ def build_principled_group(maps, stages, strength, blend_path, dfg_path, name=PR
     sun: None, or {"direction" (world, unit), "irradiance" (RGB), "half_angle" (radians)} of the
     split-off sun, added in closed form (_sun_term); the maps are then the residual's.
     """
-    group = bpy.data.node_groups.get(name)
-    if group is None or group.bl_idname != "ShaderNodeTree":
-        group = bpy.data.node_groups.new(name, "ShaderNodeTree")
-    group.use_fake_user = True
-    old_images = [n.image.name for n in group.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image]
-    group.nodes.clear()
-    _principled_interface(group)
+    group, old_images, gin, gout, geo, coord = _fresh_group(name, _principled_interface, -2200, 1900)
     nodes, links = group.nodes, group.links
-    gin = nodes.new("NodeGroupInput")
-    gin.location = (-2200, 0)
-    gout = nodes.new("NodeGroupOutput")
-    gout.location = (1900, 0)
-    geo = nodes.new("ShaderNodeNewGeometry")
-    geo.location = (-2200, 400)
-    coord = nodes.new("ShaderNodeTexCoord")
-    coord.location = (-2200, -400)
     reader = _MapLookups(nodes, links, stages, blend_path, entries)
 
     # r = clamp(Roughness), mu = clamp(N.V, 1e-4, 1)
@@ -1310,32 +1314,9 @@ def build_principled_group(maps, stages, strength, blend_path, dfg_path, name=PR
     levels = sorted((lobes_mod.ggx_roughness(n), n, p) for n, p in maps.items() if n.startswith(lobes_mod.GGX_PREFIX))
     if maps.get("mirror"):
         levels.insert(0, (0.0, "mirror", maps["mirror"]))
-    spec_color = None
-    y = -300
-    for i, (level, lobe_name, path) in enumerate(levels):
-        color = (reader.env_node(path, fetch_vec, y - 250 * i, lobe_name).outputs["Color"]
-                 if lobe_name == "mirror" else reader.lookup(path, fetch_vec, "fetch", y - 250 * i, lobe_name))
-        if spec_color is None:
-            spec_color = color
-            continue
-        rise = nodes.new("ShaderNodeMapRange")
-        rise.location = (400, y - 250 * i)
-        rise.clamp = True
-        rise.inputs["From Min"].default_value = levels[i - 1][0]
-        rise.inputs["From Max"].default_value = level
-        rise.inputs["To Min"].default_value = 0.0
-        rise.inputs["To Max"].default_value = 1.0
-        links.new(r.outputs[0], rise.inputs["Value"])
-        d = _vmath(nodes, "SUBTRACT", (550, y - 250 * i))
-        links.new(color, d.inputs[0])
-        links.new(spec_color, d.inputs[1])
-        sc = _vmath(nodes, "SCALE", (700, y - 250 * i))
-        links.new(d.outputs["Vector"], sc.inputs[0])
-        links.new(rise.outputs["Result"], sc.inputs["Scale"])
-        ad = _vmath(nodes, "ADD", (850, y - 250 * i))
-        links.new(spec_color, ad.inputs[0])
-        links.new(sc.outputs["Vector"], ad.inputs[1])
-        spec_color = ad.outputs["Vector"]
+    spec_color = _blend_levels(nodes, links, levels, r.outputs[0], lambda path, name, y: (
+        reader.env_node(path, fetch_vec, y, name).outputs["Color"] if name == "mirror"
+        else reader.lookup(path, fetch_vec, "fetch", y, name)), 400)
 
     # diffuse: (1 - Metallic) Base Color D(N) (1 - S(F0_d))
     one_minus_m = _math(nodes, "SUBTRACT", 1.0, None, (900, 500))
