@@ -1045,6 +1045,25 @@ def _blend_levels(nodes, links, levels, t, read, x):
     return color
 
 
+def _emit(group, colour, gout, strength, levels, old_images, x):
+    """The group's output: an Emission shader of strength 1 whose colour is `colour` times the
+    world's strength (the GROUP_STRENGTH node that apply_levels drives); records the levels
+    and removes the images of an earlier Apply that no node uses now."""
+    nodes, links = group.nodes, group.links
+    k = _vmath(nodes, "SCALE", (x, 200))
+    k.name = k.label = GROUP_STRENGTH
+    k.inputs["Scale"].default_value = float(strength)
+    links.new(colour, k.inputs[0])
+    emit = nodes.new("ShaderNodeEmission")
+    emit.location = (x + 150, 0)
+    emit.inputs["Strength"].default_value = 1.0
+    links.new(k.outputs["Vector"], emit.inputs["Color"])
+    links.new(emit.outputs["Emission"], gout.inputs["Shader"])
+    group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
+    for name in old_images:
+        _remove_image(name)
+
+
 def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entries=None):
     """The "Prefiltered IBL" shader node group for one world's maps.
 
@@ -1114,18 +1133,7 @@ def build_node_group(maps, stages, strength, blend_path, name=GROUP_NAME, entrie
         colour = total.outputs["Vector"]
     else:
         colour = diff.outputs["Vector"]
-    k = _vmath(nodes, "SCALE", (700, 200))
-    k.name = k.label = GROUP_STRENGTH
-    k.inputs["Scale"].default_value = float(strength)
-    links.new(colour, k.inputs[0])
-    emit = nodes.new("ShaderNodeEmission")
-    emit.location = (750, 0)
-    emit.inputs["Strength"].default_value = 1.0
-    links.new(k.outputs["Vector"], emit.inputs["Color"])
-    links.new(emit.outputs["Emission"], gout.inputs["Shader"])
-    group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
-    for name in old_images:  # maps of an earlier Apply no node uses now
-        _remove_image(name)
+    _emit(group, colour, gout, strength, levels, old_images, 700)
     return group
 
 
@@ -1351,19 +1359,8 @@ def build_principled_group(maps, stages, strength, blend_path, dfg_path, name=PR
         links.new(colour, total.inputs[0])
         links.new(sun_colour, total.inputs[1])
         colour = total.outputs["Vector"]
-    k = _vmath(nodes, "SCALE", (1600, 200))
-    k.name = k.label = GROUP_STRENGTH
-    k.inputs["Scale"].default_value = float(strength)
-    links.new(colour, k.inputs[0])
-    emit = nodes.new("ShaderNodeEmission")
-    emit.location = (1750, 0)
-    emit.inputs["Strength"].default_value = 1.0
-    links.new(k.outputs["Vector"], emit.inputs["Color"])
-    links.new(emit.outputs["Emission"], gout.inputs["Shader"])
-    group["prefiltered_ibl_levels"] = [lv for lv, _, _ in levels]
+    _emit(group, colour, gout, strength, levels, old_images, 1600)
     group["prefiltered_ibl_sun"] = sun is not None
-    for old in old_images:
-        _remove_image(old)
     return group
 
 

@@ -881,15 +881,20 @@ def case_errors():
     check("panel draws after the errors", len(log) > 5)
 
 
-def main():
+def run_and_write(run):
+    """Runs a case (an exception is a failed check) and writes OUT/results.json."""
     os.makedirs(OUT, exist_ok=True)
     try:
-        {"sun": case_sun, "nosun": case_nosun, "errors": case_errors,
-         "smoke": case_smoke}[JOB["case"]]()
+        run()
     except Exception:
         check("no exception", False, detail=traceback.format_exc()[-2000:])
     with open(os.path.join(OUT, "results.json"), "w") as f:
         json.dump(RESULTS, f, indent=2, default=str)
+
+
+def main():
+    run_and_write({"sun": case_sun, "nosun": case_nosun, "errors": case_errors,
+                   "smoke": case_smoke}[JOB["case"]])
 
 
 if __name__ == "__main__":

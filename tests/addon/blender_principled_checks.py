@@ -15,11 +15,8 @@ sphere: the mean error relative to the mean, sum |ours - Cycles| / sum Cycles (l
 over the pixels with n.v > 0.2, and the same by n.v bin (reported). Writes OUT/results.json
 like blender_addon_checks.py, with the table under "principled".
 """
-import json
-import math
 import os
 import sys
-import traceback
 
 import bpy
 import numpy as np
@@ -170,14 +167,4 @@ def run():
     checks.RESULTS["principled"] = table
 
 
-def main():
-    os.makedirs(checks.OUT, exist_ok=True)
-    try:
-        run()
-    except Exception:
-        check("no exception", False, detail=traceback.format_exc()[-2000:])
-    with open(os.path.join(checks.OUT, "results.json"), "w") as f:
-        json.dump(checks.RESULTS, f, indent=2, default=str)
-
-
-main()
+checks.run_and_write(run)
