@@ -77,6 +77,7 @@ Full full_integral(const EnvMap& m, const Texels& t, double alpha, double radius
   const int sub = std::clamp(static_cast<int>(std::ceil(4.0 * texel / radius)), 1, 8);
   const double near = std::cos(std::min(kPi, 16.0 * radius));
   double ia = 0, ib = 0, wa = 0, wb = 0;
+  std::vector<std::pair<Vec3, double>> pts;  // a texel's sub-samples (reused)
   const auto add = [&](const Vec3& l, double lum, double w) {
     const double nl = n.dot(l);
     if (nl <= 0.0) return;
@@ -101,7 +102,7 @@ Full full_integral(const EnvMap& m, const Texels& t, double alpha, double radius
       }
       // m x m sub-samples of the texel, weighted by their sin(theta) (solid angle).
       double st_sum = 0;
-      std::vector<std::pair<Vec3, double>> pts;
+      pts.clear();
       for (int i = 0; i < sub; ++i) {
         for (int j = 0; j < sub; ++j) {
           const double u = (x + (j + 0.5) / sub) / t.w, vv = (y + (i + 0.5) / sub) / t.h;

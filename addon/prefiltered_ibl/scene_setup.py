@@ -750,15 +750,22 @@ def _set_tex_mapping(env, stage):
 
 
 def _math(nodes, op, a=None, b=None, loc=(0, 0), use_clamp=False):
+    """A Math node; each operand a number (its input's value) or a socket (linked to it)."""
     n = nodes.new("ShaderNodeMath")
     n.operation = op
     n.use_clamp = use_clamp
     n.location = loc
-    if a is not None and not hasattr(a, "is_linked"):
-        n.inputs[0].default_value = a
-    if b is not None and not hasattr(b, "is_linked"):
-        n.inputs[1].default_value = b
+    for i, v in enumerate((a, b)):
+        if hasattr(v, "is_linked"):
+            nodes.id_data.links.new(v, n.inputs[i])
+        elif v is not None:
+            n.inputs[i].default_value = v
     return n
+
+
+def _op(nodes, op, a=None, b=None, loc=(0, 0), clamp=False):
+    """The value socket of _math."""
+    return _math(nodes, op, a, b, loc, clamp).outputs[0]
 
 
 def _vmath(nodes, op, loc=(0, 0)):
@@ -766,6 +773,14 @@ def _vmath(nodes, op, loc=(0, 0)):
     n.operation = op
     n.location = loc
     return n
+
+
+def _vop(nodes, op, u, v, loc):
+    """The vector socket of a Vector Math node on the sockets u and v."""
+    n = _vmath(nodes, op, loc)
+    nodes.id_data.links.new(u, n.inputs[0])
+    nodes.id_data.links.new(v, n.inputs[1])
+    return n.outputs["Vector"]
 
 
 def _explicit_tex_mapping(nodes, links, vector, stage, y):
@@ -1171,10 +1186,7 @@ def _specular_factor(nodes, links, f0, dfg, x, y, compensate=True):
         return c.outputs["Vector"]
 
     def vop(op, u, v, loc):
-        n = _vmath(nodes, op, loc)
-        links.new(u, n.inputs[0])
-        links.new(v, n.inputs[1])
-        return n.outputs["Vector"]
+        return _vop(nodes, op, u, v, loc)
 
     A, B, Eavg = vconst(a, (x + 150, y)), vconst(b, (x + 150, y - 120)), vconst(e_avg, (x + 150, y - 240))
     one = vconst(1.0, (x + 150, y - 360))
@@ -1380,12 +1392,7 @@ def _sun_term(nodes, links, sun, normal, incoming, refl, mu, rough, f0, comp, di
     half = float(sun.get("half_angle", 0.0))
 
     def m(op, a=None, b=None, loc=(0, 0), clamp=False):
-        n = _math(nodes, op, None if hasattr(a, "is_linked") else a, None if hasattr(b, "is_linked") else b, loc, clamp)
-        if hasattr(a, "is_linked"):
-            links.new(a, n.inputs[0])
-        if hasattr(b, "is_linked"):
-            links.new(b, n.inputs[1])
-        return n.outputs[0]
+        return _op(nodes, op, a, b, loc, clamp)
 
     def dot_const(vec, const, loc):
         d = _vmath(nodes, "DOT_PRODUCT", loc)

@@ -13,12 +13,11 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include "ibl/envmap.h"
 #include "ibl/lobe.h"
 #include "ibl/progress.h"
-
-#include <vector>
 
 namespace ibl {
 
