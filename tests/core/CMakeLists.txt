@@ -15,8 +15,8 @@ set(CORE_TEST_SOURCES
   light/sun_test.cpp light/median_cut_test.cpp light/hybrid_test.cpp light/occlusion_test.cpp
   light/shadow_catcher_test.cpp light/sky_test.cpp
   render/shape_test.cpp render/mesh_test.cpp render/scene_file_test.cpp render/tracer_test.cpp
-  render/stability_test.cpp)
-set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp
+  render/stability_test.cpp render/principled_test.cpp)
+set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp render/principled_data_test.cpp
   light/light_data_test.cpp)
 
 add_executable(core_tests ${CORE_TEST_SOURCES})
@@ -33,6 +33,7 @@ target_include_directories(core_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(core_data_tests PRIVATE ibl_core_internal GTest::gtest_main)
 target_compile_definitions(core_data_tests PRIVATE
   IBL_BLENDER_DATA_DIR="${IBL_BLENDER_DATA_DIR}"
+  IBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   IBL_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 gtest_discover_tests(core_data_tests PROPERTIES LABELS "blender-data" DISCOVERY_TIMEOUT 60 TIMEOUT 900)
 

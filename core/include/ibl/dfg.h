@@ -52,6 +52,9 @@ struct DfgTable {
 
 // Throws Error(kInvalidArgument) for a size outside [2, 1024] or points outside [8, 1024].
 DfgTable make_dfg_table(int size = 32, int points = 32);
+// make_dfg_table() with its defaults, made once per process on first use (thread-safe) and
+// kept: what the tracers read, the same table the addon writes with ibl_dfg_write.
+const DfgTable& shared_dfg_table();
 // The table as an image of size x size (for an EXR: R = A, G = B, B = E_avg). Not an
 // equirectangular map: EnvMap is used only as a float RGB image here.
 EnvMap dfg_image(const DfgTable& table);

@@ -35,7 +35,9 @@ struct ReferenceResult {
 //  - background: the input map (bilinear, as the fast tracer);
 //  - an object: paths through points spread over the pixel (Sobol), path tracing with the material as a BRDF whose integrand is the seed's
 //      k(w) = (1 - mix) albedo max(0, n.w) / pi + mix spec (n+1)/2pi max(0, r.w)^n, n.w > 0
-//    (the mirror follows r). At each vertex one map sample (EnvSampler, pdf p_e) and one
+//    (the mirror follows r), or for a Principled material the BRDF of render/principled.h
+//    (GGX sampled through the distribution of normals with probability Y(S) / (Y(S) + Y(W_d)),
+//    cosine otherwise; a Principled mirror follows r with that probability, weight S). At each vertex one map sample (EnvSampler, pdf p_e) and one
 //    material sample (the mixture: cosine with probability 1 - mix, Phong otherwise, pdf p_m)
 //    are combined by the balance heuristic: L k / (p_e + p_m) for each that escapes (Veach
 //    1997, 9.2); a material sample that hits an object continues the path with weight k/p_m.

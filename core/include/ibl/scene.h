@@ -15,18 +15,41 @@
 
 namespace ibl {
 
-// The seed's material: a diffuse colour, a Phong lobe, and the mix between them.
+// A material is one of two models.
+//
+// Phong (the seed's): a diffuse colour, a Phong lobe, and the mix between them,
 //   radiance = (1 - mix) albedo D(n) + mix specular P_n(r)
 // with D the diffuse map (E / pi) at the normal and P_n the Phong map of the exponent at the
 // reflection vector (DESIGN.md section 3 units); an infinite exponent is the mirror (a direct
 // lookup of the map).
+//
+// Principled: Blender 4.x's Principled BSDF without transmission, coat, sheen or
+// subsurface (what tracer.h and reference_tracer.h state): base colour (`albedo`), metallic,
+// roughness r (GGX, alpha = r^2, ggx.h) and IOR. F0 = mix(((ior - 1) / (ior + 1))^2, base,
+// metallic) with Schlick's Fresnel; the specular lobe is energy-compensated as Cycles does
+// (dfg.h), and the diffuse (Lambert, (1 - metallic) base) lies under the dielectric
+// specular, weighted by 1 - its albedo at n.v. Roughness below kMinGgxRoughness is a mirror.
 struct Material {
+  enum class Model : int { kPhong = 0, kPrincipled = 1 };
   std::string name;
-  Rgb albedo{0.8f, 0.8f, 0.8f};
+  Model model = Model::kPhong;
+  Rgb albedo{0.8f, 0.8f, 0.8f};  // Phong: the diffuse colour; Principled: the base colour
+  // Phong only.
   Rgb specular{1, 1, 1};
   double exponent = 64;  // Phong n >= 0; +inf = mirror
   double mix = 0;        // 0 pure diffuse ... 1 pure specular
-  bool is_mirror() const { return std::isinf(exponent); }
+  // Principled only.
+  double metallic = 0;    // [0, 1]
+  double roughness = 0.5; // [0, 1]
+  double ior = 1.5;       // [1, 10]
+
+  bool is_principled() const { return model == Model::kPrincipled; }
+  // Phong: an infinite exponent; Principled: roughness below kMinGgxRoughness.
+  bool is_mirror() const;
+  // Whether its radiance has a diffuse part (Phong mix < 1; Principled metallic < 1), and a
+  // specular one (Phong mix > 0; Principled always).
+  bool has_diffuse() const { return is_principled() ? metallic < 1 : mix < 1; }
+  bool has_specular() const { return is_principled() || mix > 0; }
 };
 
 struct Camera {
@@ -106,10 +129,15 @@ struct Scene {
   double estimated_work() const;
 };
 
-// The Phong exponents the materials of the scene's objects use (finite, mix > 0), sorted, no duplicates:
-// the only glossy maps a render needs.
+// The Phong exponents the Phong materials of the scene's objects use (finite, mix > 0),
+// sorted, no duplicates: the only Phong maps a render needs.
 std::vector<double> scene_exponents(const Scene& scene);
-// Whether any object's material has a diffuse part (mix < 1).
+// The GGX roughness values the Principled materials of the scene's objects use (those that
+// are not mirrors), sorted, no duplicates: the only GGX maps a render needs.
+std::vector<double> scene_roughnesses(const Scene& scene);
+// Whether any object's material has a diffuse part (Material::has_diffuse).
 bool scene_needs_diffuse(const Scene& scene);
+// Whether any object's material is Principled (the render then needs the DFG table).
+bool scene_has_principled(const Scene& scene);
 
 }  // namespace ibl

@@ -10,6 +10,12 @@
 // directions w uniform in the sun's cone (Global Illumination Compendium formula 34,
 // pdf 1 / (2pi extent), so E_sun <f> estimates the integral of L_sun f over the disk);
 // V(w) = 1 when no object blocks w. A mirror (n = inf) looks the input map up at r.
+// A Principled material (scene.h; the BRDF of render/principled.h) shades by the split sum:
+//   L = W_d [D(n) + E_sun <max(0, n.w) V(w)> / pi] + S(mu, F0) G_r(d)
+//     + E_sun <f_spec(w) (n.w) V(w)>
+// with G_r the GGX map of its roughness (lobe.h) read at Frostbite's direction d, S the
+// compensated directional albedo from the DFG table (dfg.h), and f_spec the GGX lobe itself
+// at the sun's cone samples; a Principled mirror reads the input map at r times S.
 // The floor is invisible: where a camera ray meets it first, the pixel is
 // background(ray) * ratio (shadow_catcher.h).
 //
@@ -53,12 +59,15 @@ struct Lighting {
   std::string sun_reason;
   EnvMap diffuse;     // E / pi of the residual; empty if no material needs it
   std::vector<std::pair<double, EnvMap>> phong;  // exponent -> Phong map of the residual
+  std::vector<std::pair<double, EnvMap>> ggx;    // roughness -> GGX map of the residual
   std::vector<AccuracyReport> reports;           // one per prefiltered map
   std::vector<std::string> report_names;         // their Lobe::name()
   double seconds = 0;
 
   // The Phong map of exponent n, or nullptr.
   const EnvMap* phong_map(double n) const;
+  // The GGX map of roughness r, or nullptr.
+  const EnvMap* ggx_map(double roughness) const;
   // Takes prefiltered maps of the residual (from prefilter() or prefilter_into_folder()).
   void add_maps(std::vector<PrefilteredMap> maps);
 };
@@ -70,8 +79,9 @@ struct LightingOptions {
   double spot_ratio = 64.0;        // PrefilterSettings::spot_ratio for the residual (tracer.cpp)
 };
 
-// The lobes the scene's objects use, in this order: diffuse if any material has mix < 1, and
-// one Phong map per distinct finite exponent with mix > 0.
+// The lobes the scene's objects use, in this order: diffuse if any material has a diffuse
+// part, one Phong map per distinct finite exponent of a Phong material with mix > 0, and one
+// GGX map per distinct roughness of a Principled material that is not a mirror.
 std::vector<Lobe> scene_lobes(const Scene& scene);
 
 // The prefilter settings for the residual.

@@ -139,6 +139,11 @@ DfgTable make_dfg_table(int size, int points) {
   return finer;
 }
 
+const DfgTable& shared_dfg_table() {
+  static const DfgTable table = make_dfg_table();  // C++11 magic statics: made once, thread-safe
+  return table;
+}
+
 EnvMap dfg_image(const DfgTable& table) {
   const int n = table.size;
   EnvMap img(n, n);

@@ -7,8 +7,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "ibl/dfg.h"
 #include "ibl/env_sampler.h"
+#include "ibl/ggx.h"
 #include "ibl/error.h"
+#include "render/principled.h"
 #include "sphere/rng.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -28,6 +31,7 @@ class PathTracer {
     cos_ = std::cos(scene.environment.rotation);
     sin_ = std::sin(scene.environment.rotation);
     intensity_ = static_cast<float>(scene.environment.intensity);
+    if (scene_has_principled(scene)) dfg_ = &shared_dfg_table();
   }
   Vec3 to_map(const Vec3& w) const { return Vec3(cos_ * w.x + sin_ * w.y, -sin_ * w.x + cos_ * w.y, w.z); }
   Vec3 from_map(const Vec3& m) const { return Vec3(cos_ * m.x - sin_ * m.y, sin_ * m.x + cos_ * m.y, m.z); }
@@ -35,20 +39,41 @@ class PathTracer {
   Rgb texel(const Vec3& w) const { return map_.lookup_nearest(to_map(w)) * intensity_; }
   double pdf_env(const Vec3& w) const { return sampler_.pdf(to_map(w)); }
 
-  // k(w) of the material (see the header), per channel.
-  static Rgb integrand(const Material& m, const Vec3& n, const Vec3& r, const Vec3& w) {
-    const double cn = n.dot(w);
-    if (cn <= 0) return Rgb(0, 0, 0);
-    const double d = (1 - m.mix) * cn / kPi;
-    const double cr = r.dot(w);
-    const double s = cr > 0 ? m.mix * (m.exponent + 1) / kTwoPi * std::pow(cr, m.exponent) : 0.0;
-    return Rgb(static_cast<float>(m.albedo.x * d + m.specular.x * s),
-               static_cast<float>(m.albedo.y * d + m.specular.y * s),
-               static_cast<float>(m.albedo.z * d + m.specular.z * s));
-  }
-  static double pdf_material(const Material& m, const Vec3& n, const Vec3& r, const Vec3& w) {
-    return (1 - m.mix) * pdf_cosine_hemisphere(n.dot(w)) + m.mix * pdf_phong_lobe(r.dot(w), m.exponent);
-  }
+  // The BRDF at one path vertex as the path tracer needs it: k(w) (the BRDF times n.w, per
+  // channel), the pdf of its sampler over solid angle, and that sampler. Phong: the mixture
+  // of the header (cosine with probability 1 - mix, pdf cos / pi; Phong otherwise, pdf
+  // (n+1)/2pi cos^n). Principled (render/principled.h): GGX's sampler with probability
+  // p_s = Y(S) / (Y(S) + Y(W_d)) (pdf D (n.h) / (4 v.h), ggx.h), cosine otherwise; the pdf is
+  // the mixture's, p_s pdf_ggx + (1 - p_s) cos / pi.
+  struct Vertex {
+    const Material* m = nullptr;
+    Vec3 n, v, r;
+    bool principled = false;
+    PrincipledPoint pp;
+    double p_specular = 0;  // the probability of the specular sampler
+
+    Rgb k(const Vec3& w) const {
+      if (principled) return principled_eval(pp, n, v, w);
+      const double cn = n.dot(w);
+      if (cn <= 0) return Rgb(0, 0, 0);
+      const double d = (1 - m->mix) * cn / kPi;
+      const double cr = r.dot(w);
+      const double s = cr > 0 ? m->mix * (m->exponent + 1) / kTwoPi * std::pow(cr, m->exponent) : 0.0;
+      return Rgb(static_cast<float>(m->albedo.x * d + m->specular.x * s),
+                 static_cast<float>(m->albedo.y * d + m->specular.y * s),
+                 static_cast<float>(m->albedo.z * d + m->specular.z * s));
+    }
+    double pdf(const Vec3& w) const {
+      const double diffuse = (1 - p_specular) * pdf_cosine_hemisphere(n.dot(w));
+      if (p_specular <= 0) return diffuse;
+      return diffuse + p_specular * (principled ? pdf_ggx_reflection(pp.alpha, n, v, w)
+                                                : pdf_phong_lobe(r.dot(w), m->exponent));
+    }
+    Vec3 sample(double choice, const Vec2& u) const {
+      if (choice >= p_specular) return sample_cosine_hemisphere(n, u);
+      return principled ? sample_ggx_reflection(pp.alpha, n, v, u) : sample_phong_lobe(r, m->exponent, u);
+    }
+  };
 
   // One path from a camera-ray hit.
   Rgb path(Ray ray, SurfaceHit hit, int object, const ReferenceSettings& s, Pcg32& rng,
@@ -61,8 +86,35 @@ class PathTracer {
       const Vec3& n = hit.normal;
       const Vec3 r = (ray.direction - n * (2 * ray.direction.dot(n))).normalized();
       const Vec3 origin = p + n * hit.offset;
-      if (m.is_mirror()) {
-        beta = Rgb(beta.x * m.specular.x, beta.y * m.specular.y, beta.z * m.specular.z);
+      Vertex vx;
+      vx.m = &m;
+      vx.n = n;
+      vx.v = ray.direction * -1.0;
+      vx.r = r;
+      Rgb mirror_weight(0, 0, 0);  // the delta's weight, if the vertex has one
+      double p_mirror = 0;         // and the probability of following it
+      if (m.is_principled()) {
+        vx.principled = true;
+        vx.pp = principled_point(m, n.dot(vx.v), *dfg_);
+        const double ys = luminance(vx.pp.specular_albedo), yd = luminance(vx.pp.diffuse_weight);
+        if (!(ys + yd > 0)) return sum;
+        if (vx.pp.mirror) {
+          mirror_weight = vx.pp.specular_albedo;
+          p_mirror = ys / (ys + yd);
+        } else {
+          vx.p_specular = ys / (ys + yd);
+        }
+      } else if (m.is_mirror()) {
+        mirror_weight = m.specular;
+        p_mirror = 1;
+      } else {
+        vx.p_specular = m.mix;
+      }
+      // A delta (the mirror) is followed with probability p_mirror; otherwise the vertex's
+      // other lobes are sampled, weighted by 1 / (1 - p_mirror).
+      if (p_mirror > 0 && (p_mirror >= 1 || rng.next_double() < p_mirror)) {
+        beta = Rgb(beta.x * mirror_weight.x, beta.y * mirror_weight.y, beta.z * mirror_weight.z) *
+               static_cast<float>(1.0 / p_mirror);
         ray = Ray{origin, r};
         SurfaceHit next;
         int obj = -1;
@@ -75,25 +127,26 @@ class PathTracer {
         object = obj;
         continue;
       }
+      if (p_mirror > 0) beta = beta * static_cast<float>(1.0 / (1.0 - p_mirror));
       const std::uint32_t dim = seed + 0x9e3779b9u * static_cast<std::uint32_t>(bounce + 1);
       // The map's sample (next-event estimation), balance heuristic.
       {
         DirectionSample ds = sampler_.sample(sobol_2d(index, dim));
         const Vec3 w = from_map(ds.direction);
-        const Rgb k = integrand(m, n, r, w);
+        const Rgb k = vx.k(w);
         if ((k.x > 0 || k.y > 0 || k.z > 0) && !scene_.occluded(Ray{origin, w}, 0, kInf)) {
-          const double den = ds.pdf + pdf_material(m, n, r, w);
+          const double den = ds.pdf + vx.pdf(w);
           const Rgb l = texel(w);
           sum += Rgb(beta.x * k.x * l.x, beta.y * k.y * l.y, beta.z * k.z * l.z) * static_cast<float>(1.0 / den);
         }
       }
       // The material's sample: escapes (MIS-weighted light) or continues the path.
       const Vec2 u = sobol_2d(index, dim ^ 0x5bd1e995u);
-      const Vec3 w = rng.next_double() < m.mix ? sample_phong_lobe(r, m.exponent, u)
-                                              : sample_cosine_hemisphere(n, u);
-      const Rgb k = integrand(m, n, r, w);
+      const Vec3 w = vx.sample(rng.next_double(), u);
+      const Rgb k = vx.k(w);
       if (k.x <= 0 && k.y <= 0 && k.z <= 0) return sum;
-      const double pm = pdf_material(m, n, r, w);
+      const double pm = vx.pdf(w);
+      if (!(pm > 0)) return sum;
       SurfaceHit next;
       int obj = -1;
       if (!scene_.intersect(Ray{origin, w}, 0, kInf, &next, &obj)) {
@@ -114,6 +167,7 @@ class PathTracer {
   const Scene& scene_;
   const EnvMap& map_;
   EnvSampler sampler_;
+  const DfgTable* dfg_ = nullptr;  // when some object is Principled
   double cos_ = 1, sin_ = 0;
   float intensity_ = 1;
 };

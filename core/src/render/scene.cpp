@@ -80,6 +80,9 @@ void Scene::validate() const {
       bad("material '" + m.name + "': exponent " + buf + " is above the limit 1e7 (use \"mirror\")");
     }
     if (!(m.mix >= 0 && m.mix <= 1)) bad("material '" + m.name + "': mix must be in [0, 1]");
+    if (!(m.metallic >= 0 && m.metallic <= 1)) bad("material '" + m.name + "': metallic must be in [0, 1]");
+    if (!(m.roughness >= 0 && m.roughness <= 1)) bad("material '" + m.name + "': roughness must be in [0, 1]");
+    if (!(m.ior >= 1 && m.ior <= 10)) bad("material '" + m.name + "': ior must be in [1, 10]");
   }
   for (const SceneObject& o : objects) {
     if (!o.shape) bad("object '" + o.name + "': no shape");
@@ -134,21 +137,52 @@ double Scene::estimated_work() const {
   return static_cast<double>(camera.width) * camera.height * r.samples * rays * cost;
 }
 
-std::vector<double> scene_exponents(const Scene& scene) {
-  // Only materials some object uses: an unused material costs no map.
+namespace {
+
+// The sorted, distinct values `pick` gives for the materials some object uses (an unused
+// material costs no map); pick returns false to skip one.
+template <class Pick>
+std::vector<double> used_values(const Scene& scene, Pick pick) {
   std::vector<double> out;
   for (const SceneObject& o : scene.objects) {
-    const Material& m = scene.materials.at(o.material);
-    if (m.mix > 0 && !m.is_mirror()) out.push_back(m.exponent);
+    double v = 0;
+    if (pick(scene.materials.at(o.material), &v)) out.push_back(v);
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
+}  // namespace
+
+bool Material::is_mirror() const {
+  return is_principled() ? roughness < kMinGgxRoughness : std::isinf(exponent);
+}
+
+std::vector<double> scene_exponents(const Scene& scene) {
+  return used_values(scene, [](const Material& m, double* v) {
+    *v = m.exponent;
+    return !m.is_principled() && m.mix > 0 && !m.is_mirror();
+  });
+}
+
+std::vector<double> scene_roughnesses(const Scene& scene) {
+  return used_values(scene, [](const Material& m, double* v) {
+    *v = m.roughness;
+    return m.is_principled() && !m.is_mirror();
+  });
+}
+
 bool scene_needs_diffuse(const Scene& scene) {
   for (const SceneObject& o : scene.objects) {
-    if (scene.materials.at(o.material).mix < 1) return true;
+    if (scene.materials.at(o.material).has_diffuse()) return true;
+  }
+  return false;
+}
+
+bool scene_has_principled(const Scene& scene) {
+  for (const SceneObject& o : scene.objects) {
+    if (scene.materials.at(o.material).is_principled()) return true;
   }
   return false;
 }

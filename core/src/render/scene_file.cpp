@@ -164,6 +164,25 @@ std::map<std::string, int> read_materials(Reader& top, const std::string& origin
     Reader r(it.value(), "materials." + it.key(), origin);
     Material m;
     m.name = it.key();
+    // A Principled material is one with any of its own keys; it takes none of Phong's.
+    const bool principled = r.has("roughness") || r.has("metallic") || r.has("base_color") || r.has("ior");
+    if (principled) {
+      for (const char* key : {"albedo", "specular", "exponent", "mix"}) {
+        if (r.has(key)) {
+          r.fail(std::string("a Principled material (roughness, metallic, base_color, ior) takes no \"") +
+                 key + "\" (a Phong material's key)");
+        }
+      }
+      m.model = Material::Model::kPrincipled;
+      m.albedo = r.colour("base_color", m.albedo);
+      m.metallic = r.number("metallic", m.metallic);
+      m.roughness = r.number("roughness", m.roughness);
+      m.ior = r.number("ior", m.ior);
+      r.finish();
+      material_index[m.name] = static_cast<int>(scene.materials.size());
+      scene.materials.push_back(m);
+      continue;
+    }
     m.albedo = r.colour("albedo", m.albedo);
     m.specular = r.colour("specular", m.specular);
     if (r.has("exponent") && it.value().at("exponent").is_string()) {

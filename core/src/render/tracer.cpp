@@ -8,7 +8,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "ibl/dfg.h"
+#include "ibl/ggx.h"
+#include "prefilter/ggx_kernel.h"
 #include "render/display.h"
+#include "render/principled.h"
 #include "ibl/error.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -24,13 +28,22 @@ const EnvMap* Lighting::phong_map(double n) const {
   return nullptr;
 }
 
+const EnvMap* Lighting::ggx_map(double roughness) const {
+  for (const auto& [r, map] : ggx) {
+    if (r == roughness) return &map;
+  }
+  return nullptr;
+}
+
 void Lighting::add_maps(std::vector<PrefilteredMap> maps) {
   for (PrefilteredMap& pm : maps) {
     reports.push_back(pm.report);
     report_names.push_back(pm.lobe.name());
     if (pm.lobe.kind == Lobe::Kind::kDiffuse) {
       diffuse = std::move(pm.map);
-    } else if (pm.lobe.kind != Lobe::Kind::kGgx) {  // the tracer's materials are Phong
+    } else if (pm.lobe.kind == Lobe::Kind::kGgx) {
+      ggx.emplace_back(pm.lobe.roughness, std::move(pm.map));
+    } else {
       phong.emplace_back(pm.lobe.exponent, std::move(pm.map));
     }
   }
@@ -40,6 +53,7 @@ std::vector<Lobe> scene_lobes(const Scene& scene) {
   std::vector<Lobe> lobes;
   if (scene_needs_diffuse(scene)) lobes.push_back(Lobe::diffuse());
   for (double n : scene_exponents(scene)) lobes.push_back(Lobe::phong(n));
+  for (double r : scene_roughnesses(scene)) lobes.push_back(Lobe::ggx(r));
   return lobes;
 }
 
@@ -112,20 +126,26 @@ class Shader {
     }
     for (const Material& m : scene.materials) {
       const EnvMap* map = nullptr;
-      if (m.mix > 0 && !m.is_mirror()) map = lighting.phong_map(m.exponent);
-      phong_.push_back(map);
+      if (m.has_specular() && !m.is_mirror()) {
+        map = m.is_principled() ? lighting.ggx_map(m.roughness) : lighting.phong_map(m.exponent);
+      }
+      glossy_.push_back(map);
+      kernels_.emplace_back(m.is_principled() && !m.is_mirror() ? ggx_alpha(m.roughness) : 1.0);
     }
     for (const SceneObject& o : scene.objects) {
       const Material& m = scene.materials[o.material];
-      if (m.mix < 1 && lighting.diffuse.empty()) {
+      if (m.has_diffuse() && lighting.diffuse.empty()) {
         throw Error(ErrorCode::kInvalidArgument,
                     "render: object '" + o.name + "' needs the diffuse map, which is missing");
       }
-      if (m.mix > 0 && !m.is_mirror() && !phong_[o.material]) {
+      if (m.has_specular() && !m.is_mirror() && !glossy_[o.material]) {
         throw Error(ErrorCode::kInvalidArgument,
-                    "render: object '" + o.name + "' needs the Phong map of exponent " +
-                        std::to_string(m.exponent) + ", which is missing");
+                    "render: object '" + o.name + "' needs the " +
+                        (m.is_principled() ? "GGX map of roughness " + std::to_string(m.roughness)
+                                           : "Phong map of exponent " + std::to_string(m.exponent)) +
+                        ", which is missing");
       }
+      if (m.is_principled() && !dfg_) dfg_ = &shared_dfg_table();
     }
   }
 
@@ -145,6 +165,7 @@ class Shader {
   Rgb shade(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material, int depth,
             std::uint32_t seed) const {
     const Material& m = scene_.materials[material];
+    if (m.is_principled()) return shade_principled(p, hit, incoming, material, depth, seed);
     const Vec3& n = hit.normal;
     const Vec3 r = reflect(incoming, n).normalized();
     const Vec3 origin = p + n * hit.offset;
@@ -152,43 +173,14 @@ class Shader {
     const int k = settings_.secondary_samples;
     Rgb d(0, 0, 0), s(0, 0, 0);
 
-    if (m.mix < 1) {
-      Rgb dm;
-      if (bounce) {
-        dm = diffuse(n);
-        Rgb correction(0, 0, 0);
-        for (int i = 0; i < k; ++i) {
-          const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
-          if (auto l = secondary(origin, w, seed + static_cast<std::uint32_t>(i))) {
-            correction += residual(w) - *l;
-          }
-        }
-        dm -= scale(correction, 1.0 / k);
-      } else if (depth == 0 && settings_.bent_normals) {
-        Vec3 sum(0, 0, 0);
-        int open = 0;
-        for (int i = 0; i < k; ++i) {
-          const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
-          if (!scene_.occluded(Ray{origin, w}, 0, kInf)) {
-            sum += w;
-            ++open;
-          }
-        }
-        dm = open > 0 && sum.length() > 0 ? scale(diffuse(sum.normalized()), double(open) / k) : Rgb(0, 0, 0);
-      } else {
-        dm = diffuse(n);
-      }
-      d = mul(m.albedo, dm);
-    }
+    if (m.mix < 1) d = mul(m.albedo, diffuse_light(n, origin, depth, seed));
 
     if (m.mix > 0) {
       Rgb sm;
       if (m.is_mirror()) {
-        std::optional<Rgb> l;
-        if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
-        sm = l ? *l : background(r);
+        sm = mirror_light(origin, r, bounce, seed);
       } else {
-        sm = phong_[material]->lookup(to_map(r)) * intensity_;
+        sm = glossy_[material]->lookup(to_map(r)) * intensity_;
         if (bounce) {
           Rgb correction(0, 0, 0);
           for (int i = 0; i < k; ++i) {
@@ -212,8 +204,7 @@ class Shader {
       const bool glossy = m.mix > 0 && !m.is_mirror();
       const double norm = (m.exponent + 1.0) / kTwoPi;
       for (int i = 0; i < ns; ++i) {
-        const Vec3 w = sample_uniform_cone(sun_.direction, sun_.extent,
-                                           sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x27d4eb2fu));
+        const Vec3 w = sun_sample(i, seed);
         const double cn = n.dot(w);
         if (cn <= 0) continue;  // below the surface: the surface itself blocks it
         const double cr = glossy ? r.dot(w) : 0.0;
@@ -227,11 +218,118 @@ class Shader {
       if (glossy) s += mul(m.specular, scale(sun_energy_, ssum / ns));
     }
 
-    if (std::isfinite(settings_.specular_clamp)) {
-      const double y = luminance(s);
-      if (y > settings_.specular_clamp) s = scale(s, settings_.specular_clamp / y);
+    return scale(d, 1.0 - m.mix) + scale(clamp_specular(s), m.mix);
+  }
+
+  // A Principled material (render/principled.h): the diffuse map at n times W_d, the GGX map
+  // of its roughness at Frostbite's direction times S(mu, F0) (the split sum), and the sun's
+  // cone samples through the full BRDF. With secondary rays the GGX map gets the control
+  // variate of the Phong lobe, its directions drawn from the map's own kernel around the
+  // fetch direction (sample_ggx_reflection with n = v = d, pdf D / 4) and weighted by
+  // kernel / pdf, so that unblocked directions again cancel exactly in expectation.
+  Rgb shade_principled(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material,
+                       int depth, std::uint32_t seed) const {
+    const Material& m = scene_.materials[material];
+    const Vec3& n = hit.normal;
+    const Vec3 v = incoming * -1.0;
+    const Vec3 r = reflect(incoming, n).normalized();
+    const Vec3 origin = p + n * hit.offset;
+    const bool bounce = depth == 0 && settings_.secondary_rays;
+    const int k = settings_.secondary_samples;
+    const PrincipledPoint pp = principled_point(m, n.dot(v), *dfg_);
+    Rgb d(0, 0, 0), sm;
+
+    if (m.has_diffuse()) d = mul(pp.diffuse_weight, diffuse_light(n, origin, depth, seed));
+    if (pp.mirror) {
+      sm = mirror_light(origin, r, bounce, seed);
+    } else {
+      const Vec3 f = frostbite_direction(n, r, pp.alpha);
+      sm = glossy_[material]->lookup(to_map(f)) * intensity_;
+      if (bounce) {
+        const GgxKernel& kernel = kernels_[material];
+        Rgb correction(0, 0, 0);
+        for (int i = 0; i < k; ++i) {
+          const Vec3 w = sample_ggx_reflection(pp.alpha, f, f, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0xc2b2ae35u));
+          const double pdf = pdf_ggx_reflection(pp.alpha, f, f, w);
+          const double weight = pdf > 0 ? kernel.at(f.dot(w)) / pdf : 0.0;
+          if (!(weight > 0)) continue;
+          if (n.dot(w) <= 0) {
+            correction += scale(residual(w), weight);
+          } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+            correction += scale(residual(w) - *l, weight);
+          }
+        }
+        sm -= scale(correction, 1.0 / k);
+      }
     }
-    return scale(d, 1.0 - m.mix) + scale(s, m.mix);
+    Rgb s = mul(pp.specular_albedo, sm);
+
+    if (lighting_.has_sun) {
+      const int ns = depth == 0 ? settings_.sun_samples : 1;
+      double dsum = 0;
+      Rgb ssum(0, 0, 0);
+      for (int i = 0; i < ns; ++i) {
+        const Vec3 w = sun_sample(i, seed);
+        const double cn = n.dot(w);
+        if (cn <= 0) continue;
+        const Rgb f = principled_eval(pp, n, v, w);
+        if (f.x <= 0 && f.y <= 0 && f.z <= 0) continue;
+        if (scene_.occluded(Ray{origin, w}, 0, kInf)) continue;
+        dsum += cn;
+        ssum += f - scale(pp.diffuse_weight, cn / kPi);
+      }
+      d += mul(pp.diffuse_weight, scale(sun_energy_, dsum / (ns * kPi)));
+      s += mul(sun_energy_, scale(ssum, 1.0 / ns));
+    }
+    return d + clamp_specular(s);
+  }
+
+  // The diffuse map's light at n (E / pi), with the bounce's control variate or the bent
+  // normal when the settings ask (tracer.h).
+  Rgb diffuse_light(const Vec3& n, const Vec3& origin, int depth, std::uint32_t seed) const {
+    const int k = settings_.secondary_samples;
+    if (depth == 0 && settings_.secondary_rays) {
+      Rgb dm = diffuse(n);
+      Rgb correction(0, 0, 0);
+      for (int i = 0; i < k; ++i) {
+        const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
+        if (auto l = secondary(origin, w, seed + static_cast<std::uint32_t>(i))) {
+          correction += residual(w) - *l;
+        }
+      }
+      return dm - scale(correction, 1.0 / k);
+    }
+    if (depth == 0 && settings_.bent_normals) {
+      Vec3 sum(0, 0, 0);
+      int open = 0;
+      for (int i = 0; i < k; ++i) {
+        const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
+        if (!scene_.occluded(Ray{origin, w}, 0, kInf)) {
+          sum += w;
+          ++open;
+        }
+      }
+      return open > 0 && sum.length() > 0 ? scale(diffuse(sum.normalized()), double(open) / k) : Rgb(0, 0, 0);
+    }
+    return diffuse(n);
+  }
+
+  // A mirror's light along r: the traced ray's hit with secondary rays, else the input map.
+  Rgb mirror_light(const Vec3& origin, const Vec3& r, bool bounce, std::uint32_t seed) const {
+    std::optional<Rgb> l;
+    if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
+    return l ? *l : background(r);
+  }
+
+  // The i-th direction uniform in the sun's cone (pdf 1 / (2pi extent)).
+  Vec3 sun_sample(int i, std::uint32_t seed) const {
+    return sample_uniform_cone(sun_.direction, sun_.extent, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x27d4eb2fu));
+  }
+
+  Rgb clamp_specular(const Rgb& s) const {
+    if (!std::isfinite(settings_.specular_clamp)) return s;
+    const double y = luminance(s);
+    return y > settings_.specular_clamp ? scale(s, settings_.specular_clamp / y) : s;
   }
 
   // The radiance a secondary ray from `origin` along w brings back if it hits an object
@@ -253,7 +351,9 @@ class Shader {
   float intensity_ = 1;
   DiskLight sun_;
   Rgb sun_energy_{0, 0, 0};
-  std::vector<const EnvMap*> phong_;
+  std::vector<const EnvMap*> glossy_;  // per material: its Phong or GGX map
+  std::vector<GgxKernel> kernels_;     // per material: the GGX map's kernel (alpha 1 if none)
+  const DfgTable* dfg_ = nullptr;      // when some object is Principled
 };
 
 // The floor's ratio, in the world frame: the catcher works in the map frame (its residual
