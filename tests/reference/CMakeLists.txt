@@ -30,6 +30,20 @@ add_test(NAME reference_cycles
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cycles_reference)
 set_tests_properties(reference_cycles PROPERTIES LABELS "blender" TIMEOUT 600)
 
+# `ibl render`'s Principled materials against Cycles' Principled BSDF (the 4.x model the tracer
+# follows), sphere by sphere, on the LTS and the newest bpy wheel. Cycles' renders are cached
+# under IBL_CACHE_DIR by a hash of the script, the map, the arguments and the version.
+foreach(_principled_version 4.5.17 5.0.1)
+  add_test(NAME reference_cycles_principled_${_principled_version}
+           COMMAND ${IBL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cycles/test_cycles_principled.py
+                   --ibl $<TARGET_FILE:ibl> --examples ${PROJECT_SOURCE_DIR}/examples
+                   --bpy ${IBL_CACHE_DIR}/bpy-${_principled_version}/bin/python
+                   --expect-version ${_principled_version}
+                   --cache-dir ${IBL_CACHE_DIR}/cycles-principled
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cycles_principled_${_principled_version})
+  set_tests_properties(reference_cycles_principled_${_principled_version} PROPERTIES LABELS "blender" TIMEOUT 900)
+endforeach()
+
 # `ibl export-blender`'s script on every Blender of scripts/blender-versions.txt: it runs, and a
 # diffuse scene renders as on 3.4 within Cycles' noise (measured per run from two 3.4 seeds).
 add_test(NAME export_blender_versions

@@ -14,7 +14,7 @@ terms). A version passes when its worst block differs from 3.4 by no more than t
 noise floor's worst block (and 2% at least), and its whole image mean by no more than 1%.
 Each version also renders the export of --every-kind (every object and material kind the
 script builds: sphere, box, plane, a mesh with vertex normals; diffuse, Multi-GGX glossy,
-mirror) at 4 samples, with and without its objects: both must render, finite, and the objects
+mirror, Principled) at 4 samples, with and without its objects: both must render, finite, and the objects
 must change the image (their pixels' mean differs from the background by over 5%). A version
 whose environment is missing or reports another version fails with the reason, and so does a
 versions file that names no bpy version.

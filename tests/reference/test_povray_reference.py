@@ -168,7 +168,7 @@ def main():
               f"{name}: mirror sphere mean within {100 * MIRROR_MEAN_TOL:.0f}% (ours at the pixel centre, as POV-Ray)")
         check(res["plain"][3][0] <= FLOOR_RATIO_TOL,
               f"{name}: floor ratio (occluders) mean |diff| {res['plain'][3][0]:.4f} <= {FLOOR_RATIO_TOL}")
-    # The command's refusals and its other examples (skipped shapes, their POV-Ray syntax).
+    # The command's refusals and its other examples (skipped shapes, Principled materials, their POV-Ray syntax).
     print("\n== export-pov on the other examples and its refusals")
     sub = os.path.join(out, "cli")
     os.makedirs(sub, exist_ok=True)
@@ -182,7 +182,7 @@ def main():
           "export-pov open_box.json: written, the mesh as a mesh2 of its 60 triangles")
     check(again.returncode != 0 and "exists" in again.stderr and "--force" in again.stderr,
           f"export-pov refuses to overwrite without --force ({again.stderr.strip()[:80]})")
-    for example in ("open_box.json", "mandelbulb.json"):
+    for example in ("open_box.json", "mandelbulb.json", "principled_spheres.json"):
         d = os.path.join(sub, example.split(".")[0])
         res = subprocess.run([args.ibl, "export-pov", os.path.join(args.examples, example), "-o", d, "--force",
                               "--no-radiosity", "--width", "16", "--height", "9"], capture_output=True, text=True)

@@ -21,7 +21,10 @@
 //  - materials: mix 0 -> Diffuse BSDF (albedo); a mirror -> Glossy BSDF, Sharp (specular);
 //    otherwise Mix Shader (fac = mix) of Diffuse and Glossy multiscatter GGX with roughness
 //    (1 / (2n + 1))^(1/4), the inverse of the addon's n = (1 / r^4 - 1) / 2 (lobes.py):
-//    approximate, a GGX lobe is not a Phong lobe.
+//    approximate, a GGX lobe is not a Phong lobe. A Principled material -> a Principled BSDF
+//    of its base colour, metallic, roughness and IOR (on 3.x Specular = F0 / 0.08, the IOR's
+//    F0): exact on 4.x and 5.x, whose Principled BSDF the tracer models; 3.x's differs
+//    (separable G, no compensation, Burley's diffuse beside the specular).
 //  - the floor: a square at its height, `is_shadow_catcher`, seen by camera rays only (the
 //    tracer's floor is invisible to objects and secondary rays); the view layer's Shadow
 //    Catcher pass is its ratio. In the Combined pass Cycles leaves the catcher transparent

@@ -36,7 +36,12 @@
 //    approximation marked by a comment: the residual's lobe as a mirror reflection of
 //    mix specular (exact as the exponent grows) plus the sun's highlight as
 //    `phong mix specular (n+1)/2 phong_size n` (POV-Ray's highlight is
-//    amount C (r.l)^n; with C = E_sun/pi this is our normalised lobe).
+//    amount C (r.l)^n; with C = E_sun/pi this is our normalised lobe). A Principled material
+//    has no POV-Ray equivalent either (no microfacet lobe): the diffuse (1 - metallic) base
+//    (1 - F0_d), the residual's lobe as a mirror reflection of F0 (a metal, `metallic`) or of
+//    Fresnel's weight from `interior { ior }` (a dielectric, `fresnel on`, `conserve_energy`),
+//    and the sun's highlight as `phong` of the exponent phong_exponent_for_roughness(r) (lobe.h),
+//    marked by an APPROXIMATION comment.
 //  - Shapes, from the parsed scene (Shape::kind and the concrete classes' accessors): sphere,
 //    box; a square plane as a `polygon` of its four corners, an infinite one as `plane`; a mesh
 //    as `mesh2` of the tracer's triangles, flat (vertex normals are not carried over: listed in

@@ -158,6 +158,12 @@ std::string export_blender_script(const Scene& scene, const BlenderExportSetting
     << num(scene.environment.intensity) << ")\n";
   s << "MATERIALS = [\n";
   for (const Material& m : scene.materials) {
+    if (m.is_principled()) {
+      s << "    dict(name=" << str(m.name) << ", principled=True, base_color=" << rgb(m.albedo)
+        << ", metallic=" << num(m.metallic) << ", roughness=" << num(m.roughness) << ", ior=" << num(m.ior)
+        << "),\n";
+      continue;
+    }
     s << "    dict(name=" << str(m.name) << ", albedo=" << rgb(m.albedo) << ", specular=" << rgb(m.specular)
       << ", mix=" << num(m.mix) << ", mirror=" << (m.is_mirror() ? "True" : "False")
       << ", roughness=" << num(roughness_for_phong_exponent(m.exponent));

@@ -99,7 +99,35 @@ def make_world(scene):
     return world
 
 
+def make_principled(spec, black):
+    """A Principled BSDF as the tracer's Principled material (core/src/render/principled.h):
+    base colour, metallic, roughness, IOR; everything else off. 4.x reads F0 from the IOR
+    (Specular IOR Level 0.5 leaves it as is); 3.x reads F0 = 0.08 Specular, so Specular is set
+    to the IOR's F0 / 0.08. What differs on 3.x (its separable G, no energy compensation, the
+    diffuse beside the specular, Burley's diffuse) stays: the Principled BSDF is the version's."""
+    mat = bpy.data.materials.new(spec["name"])
+    nt = node_tree(mat)
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    base = [0.0, 0.0, 0.0] if black else spec["base_color"]
+    bsdf.inputs["Base Color"].default_value = tuple(base) + (1.0,)
+    bsdf.inputs["Metallic"].default_value = 0.0 if black else spec["metallic"]
+    bsdf.inputs["Roughness"].default_value = spec["roughness"]
+    bsdf.inputs["IOR"].default_value = spec["ior"]
+    f0 = ((spec["ior"] - 1.0) / (spec["ior"] + 1.0)) ** 2
+    if VERSION >= (4, 0, 0):
+        bsdf.inputs["Specular IOR Level"].default_value = 0.0 if black else 0.5
+    else:
+        bsdf.distribution = "GGX"
+        bsdf.inputs["Specular"].default_value = 0.0 if black else min(1.0, f0 / 0.08)
+    nt.links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
+    return mat
+
+
 def make_material(spec, black):
+    if spec.get("principled"):
+        return make_principled(spec, black)
     if black:  # only shadows and occlusion: the objects reflect nothing
         spec = dict(spec, albedo=[0.0, 0.0, 0.0], specular=[0.0, 0.0, 0.0])
     mat = bpy.data.materials.new(spec["name"])

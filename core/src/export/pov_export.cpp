@@ -1,6 +1,7 @@
 // The POV-Ray 3.7 exporter: see pov_export.h for what the text holds and why.
 #include "ibl/pov_export.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 
 #include "ibl/convention.h"
 #include "ibl/error.h"
+#include "ibl/lobe.h"
 #include "ibl/shape.h"
 #include "render/mesh.h"
 #include "sphere/frame.h"
@@ -169,7 +171,46 @@ void write_sun(std::ostringstream& o, const DiskLight& sun_map, const Environmen
   o << "\n";
 }
 
+// A Principled material in POV-Ray 3.7's finish, which has no microfacet lobe: the diffuse
+// as (1 - metallic) base (1 - F0_d) (the layering at normal incidence), the residual's lobe as
+// a mirror reflection (a metal: its F0 = base colour; a dielectric: Fresnel's from the
+// interior's IOR, `fresnel on`), and the sun's highlight as `phong` of the reflection-vector
+// exponent of the same width (lobe.h phong_exponent_for_roughness), tinted by the pigment on
+// a metal (`metallic`). Metallic is two-valued here: 0.5 and above is a metal (with a diffuse
+// of (1 - metallic) base), below it a dielectric.
+std::string principled_texture(const Material& m, std::string* comment) {
+  std::ostringstream o;
+  const double q = (m.ior - 1) / (m.ior + 1);
+  const double f0_d = q * q;
+  const Rgb f0 = m.albedo * static_cast<float>(m.metallic) + Rgb(1, 1, 1) * static_cast<float>(f0_d * (1 - m.metallic));
+  const Rgb diffuse = m.albedo * static_cast<float>((1 - m.metallic) * (1 - f0_d));
+  const bool metal = m.metallic >= 0.5;
+  o << "texture {\n"
+    << "    pigment { " << rgb(metal ? m.albedo : diffuse) << " }\n"
+    << "    finish {\n"
+    << "      ambient 0 emission 0\n"
+    << "      diffuse " << (m.metallic < 1 ? "albedo " + num(metal ? 1 - m.metallic : 1.0) : std::string("0")) << "\n";
+  if (metal) {
+    o << "      reflection { " << rgb(f0) << " metallic 1 }\n";
+  } else {
+    o << "      reflection { " << rgb(f0) << ", rgb 1 fresnel on }\n      conserve_energy\n";
+  }
+  if (!m.is_mirror()) {
+    const double n = std::min(kMirrorExponent, phong_exponent_for_roughness(m.roughness));
+    o << "      phong " << num(luminance(f0) * (n + 1) / 2) << (metal ? " metallic" : "") << "\n"
+      << "      phong_size " << num(n) << "\n";
+  }
+  o << "    }\n  }";
+  if (!metal) o << "\n  interior { ior " << num(m.ior) << " }";
+  *comment = "APPROXIMATION: Principled (GGX) roughness " + num(m.roughness) + ", metallic " + num(m.metallic) +
+             " as a mirror reflection of the residual" + (metal ? "" : " with Fresnel's weight") +
+             (m.is_mirror() ? "" : " + a phong highlight of the sun of n = " +
+                                       num(std::min(kMirrorExponent, phong_exponent_for_roughness(m.roughness))));
+  return o.str();
+}
+
 std::string material_texture(const Material& m, std::string* comment) {
+  if (m.is_principled()) return principled_texture(m, comment);
   std::ostringstream o;
   const double diffuse = 1 - m.mix;
   o << "texture {\n"

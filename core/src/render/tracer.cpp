@@ -224,9 +224,9 @@ class Shader {
   // A Principled material (render/principled.h): the diffuse map at n times W_d, the GGX map
   // of its roughness at Frostbite's direction times S(mu, F0) (the split sum), and the sun's
   // cone samples through the full BRDF. With secondary rays the GGX map gets the control
-  // variate of the Phong lobe, its directions drawn from the map's own kernel around the
-  // fetch direction (sample_ggx_reflection with n = v = d, pdf D / 4) and weighted by
-  // kernel / pdf, so that unblocked directions again cancel exactly in expectation.
+  // variate of the Phong lobe for the directions other objects block, drawn from the map's
+  // own kernel around the fetch direction (sample_ggx_reflection with n = v = d, pdf D / 4)
+  // and weighted by kernel / pdf, so that unblocked directions cancel in expectation.
   Rgb shade_principled(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material,
                        int depth, std::uint32_t seed) const {
     const Material& m = scene_.materials[material];
@@ -252,10 +252,13 @@ class Shader {
           const Vec3 w = sample_ggx_reflection(pp.alpha, f, f, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0xc2b2ae35u));
           const double pdf = pdf_ggx_reflection(pp.alpha, f, f, w);
           const double weight = pdf > 0 ? kernel.at(f.dot(w)) / pdf : 0.0;
-          if (!(weight > 0)) continue;
-          if (n.dot(w) <= 0) {
-            correction += scale(residual(w), weight);
-          } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+          // Directions below the surface are left alone: unlike Phong's map times a colour,
+          // the split sum's second factor S already takes out what the horizon cuts off
+          // (G2 and n.l in A and B), so removing them from the map as well would count the
+          // cut twice (measured: studio's metal of roughness 1 went from 8.3% to 13.4% off
+          // Cycles when they were removed).
+          if (!(weight > 0) || n.dot(w) <= 0) continue;
+          if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
             correction += scale(residual(w) - *l, weight);
           }
         }

@@ -88,10 +88,15 @@ def script_map(text):
     raise RuntimeError("the exported script names no map")
 
 
-def cycles_render(blender, script_path, cache_dir, args=(), log=None):
+BPY_RUN = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "addon", "bpy_run.py")
+
+
+def cycles_render(blender, script_path, cache_dir, args=(), log=None, bpy_python=None, env=None):
     """Renders the exported script in Cycles, or returns the cached EXR and 0 seconds.
 
-    The key is the hash of the script text, the map's content and the arguments.
+    `blender` is the Blender binary, or with `bpy_python` (a bpy wheel's interpreter, run
+    through tests/addon/bpy_run.py with `env`) a label of that Blender's version.
+    The key is the hash of the script text, the map's content, the arguments and the Blender.
     Returns (path, wall seconds of the Blender run, seconds Cycles reported for the render).
     """
     with open(script_path) as f:
@@ -100,6 +105,8 @@ def cycles_render(blender, script_path, cache_dir, args=(), log=None):
     h.update(text.encode())
     map_hash(script_map(text), h)
     h.update(json.dumps(list(args)).encode())
+    if bpy_python is not None:
+        h.update(("bpy " + str(blender)).encode())
     os.makedirs(cache_dir, exist_ok=True)
     key = h.hexdigest()[:24]
     path = os.path.join(cache_dir, key + ".exr")
@@ -109,10 +116,13 @@ def cycles_render(blender, script_path, cache_dir, args=(), log=None):
             m = json.load(f)
         return path, 0.0, m["render_seconds"], True
     tmp = path + ".part.exr"
-    cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script_path,
-           "--", "--output", tmp] + list(args)
+    if bpy_python is None:
+        cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script_path,
+               "--", "--output", tmp] + list(args)
+    else:
+        cmd = [bpy_python, BPY_RUN, "-", script_path, "--", "--output", tmp] + list(args)
     start = time.monotonic()
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
     wall = time.monotonic() - start
     if log:
         with open(log, "w") as f:
