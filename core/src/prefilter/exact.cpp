@@ -75,9 +75,24 @@ double visit_support(int w, int h, Convention c, const Lobe& lobe, const Vec3& r
     // Columns whose centre lies within half + half a texel of the axis' column.
     const ColumnRun run = column_run(s_r, half, w);
     double row_weight = 0;
+    // The azimuth to the axis steps by one texel a column (down in Blender's convention; a
+    // wrap adds 2 pi, which changes no cosine): its cosine by the angle-addition recurrence
+    // instead of a std::cos per texel (the whole cost of a wide GGX tail's sums, whose texels
+    // are mostly beyond the sub-sampled core). Rounding drifts by about 1e-16 a step.
+    const double step = blender ? -dphi : dphi;
+    const double cs = std::cos(step), ss = std::sin(step);
+    double dphi_c = detail::column_azimuth(blender, (run.first + 0.5) / w) - phi_r;
+    double cos_d = std::cos(dphi_c), sin_d = std::sin(dphi_c);
+    const double a = cos_s * cos_r, b = sin_s * sin_r;
     for (int i = 0, x = run.first; i < run.count; ++i, x = x + 1 == w ? 0 : x + 1) {
-      const double phi = detail::column_azimuth(blender, (x + 0.5) / w);
-      const double k = texel_weight(lobe, theta, kPi / h, phi - phi_r, dphi, cos_r, sin_r, m, omega, t_sub);
+      const double t_centre = a + b * cos_d;
+      const double k = (m <= 1 || t_centre < t_sub)
+                           ? omega * lobe.kernel(t_centre)
+                           : texel_weight(lobe, theta, kPi / h, dphi_c, dphi, cos_r, sin_r, m, omega, t_sub);
+      const double next_cos = cos_d * cs - sin_d * ss;
+      sin_d = sin_d * cs + cos_d * ss;
+      cos_d = next_cos;
+      dphi_c += step;
       if (k <= 0.0) continue;
       f(x, y, k);
       row_weight += k;
