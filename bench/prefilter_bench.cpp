@@ -1,10 +1,11 @@
 // Speed against accuracy of every prefilter method and setting on a set of maps.
 //
-//   ibl_bench_prefilter OUT.csv MAP...
+//   ibl_bench_prefilter [--ggx] OUT.csv MAP...
 //
-// For each map, lobe (diffuse and Phong n = 2, 6.35, 20.2, 64, 203, 645, 2048) and
+// For each map, lobe (diffuse and Phong n = 2, 6.35, 20.2, 64, 203, 645, 2048; with --ggx
+// the GGX chain of roughness 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1 instead, cubic reader) and
 // method/setting: the time to make the map (without the check) and its error against the
-// exact texel sum, read back by bilinear lookup at 256 probe directions (half uniform, half
+// exact texel sum, read back by bilinear (GGX: cubic) lookup at 256 probe directions (half uniform, half
 // around the brightest texels), as mean and max relative to the peak. One CSV row each;
 // scripts/chart_prefilter.py draws the chart.
 #include <chrono>
@@ -24,7 +25,7 @@ struct Config {
   ibl::PrefilterSettings settings;
 };
 
-std::vector<Config> configs() {
+std::vector<Config> configs(bool ggx) {
   std::vector<Config> out;
   auto add = [&](const std::string& label, ibl::Method m, double tol, int width, int samples) {
     Config c;
@@ -33,7 +34,10 @@ std::vector<Config> configs() {
     c.settings.tolerance = tol;
     c.settings.width = width;
     c.settings.samples = samples;
-    c.settings.max_width = 1024;
+    // GGX 0.1's peak is Phong 10^4's, five times sharper than the Phong chain's sharpest: its
+    // maps are read back by the cubic B-spline and may be twice the source's width.
+    c.settings.max_width = ggx ? 2048 : 1024;
+    if (ggx) c.settings.reader = ibl::Reader::kCubic;
     c.settings.probes = 256;
     out.push_back(c);
   };
@@ -42,7 +46,10 @@ std::vector<Config> configs() {
     std::snprintf(label, sizeof label, "auto tol %.2f%%", tol * 100);
     add(label, ibl::Method::kAuto, tol, 0, 256);
   }
-  for (int w : {64, 128}) add("exact " + std::to_string(w), ibl::Method::kExact, 0.005, w, 256);
+  // GGX's tail makes an exact sum cover the hemisphere: only the smallest width for it.
+  for (int w : {64, 128}) {
+    if (!ggx || w == 64) add("exact " + std::to_string(w), ibl::Method::kExact, 0.005, w, 256);
+  }
   for (int w : {128, 256, 512}) add("pyramid " + std::to_string(w), ibl::Method::kPyramid, 0.005, w, 256);
   for (int spp : {64, 256}) add("sampled " + std::to_string(spp) + " spp", ibl::Method::kSampled, 0.01, 128, spp);
   for (double tol : {0.01, 0.005}) {
@@ -56,8 +63,13 @@ std::vector<Config> configs() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const bool ggx = argc > 1 && std::string(argv[1]) == "--ggx";
+  if (ggx) {
+    --argc;
+    ++argv;
+  }
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s OUT.csv MAP...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [--ggx] OUT.csv MAP...\n", argv[0]);
     return 2;
   }
   const std::string csv_path = argv[1];
@@ -71,8 +83,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::fprintf(csv, "map,lobe,exponent,config,method,width,source_width,seconds,mean_error,max_error,expected_error,probes\n");
-  std::vector<ibl::Lobe> lobes{ibl::Lobe::diffuse()};
-  for (double n : {2.0, 6.35, 20.2, 64.0, 203.0, 645.0, 2048.0}) lobes.push_back(ibl::Lobe::phong(n));
+  std::vector<ibl::Lobe> lobes;
+  if (ggx) {
+    for (double r : {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0}) lobes.push_back(ibl::Lobe::ggx(r));
+  } else {
+    lobes.push_back(ibl::Lobe::diffuse());
+    for (double n : {2.0, 6.35, 20.2, 64.0, 203.0, 645.0, 2048.0}) lobes.push_back(ibl::Lobe::phong(n));
+  }
   for (int i = 2; i < argc; ++i) {
     ibl::LoadOptions lo;
     ibl::EnvMap map;
@@ -83,7 +100,7 @@ int main(int argc, char** argv) {
       continue;
     }
     const std::string name = std::filesystem::path(argv[i]).stem().string();
-    for (const Config& c : configs()) {
+    for (const Config& c : configs(ggx)) {
       for (const ibl::Lobe& lobe : lobes) {
         try {
           const ibl::PrefilteredMap pm = ibl::prefilter(map, {lobe}, c.settings).front();

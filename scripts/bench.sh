@@ -2,6 +2,7 @@
 # Measures, and charts, speed against accuracy:
 #  - every prefilter method and setting on the eight blender-data panoramas:
 #    docs/prefilter_bench.csv, docs/prefilter_chart.png (20-40 minutes on 2 cores);
+#    docs/prefilter_ggx_bench.csv, the GGX chain's panel of that chart (about 8 minutes);
 #  - the tracer on the five-sphere scene against the brute-force path tracer, with the
 #    built-in sky, sunrise.exr and studio.exr: docs/render_bench.csv, docs/render_chart.png
 #    (about 5 minutes);
@@ -40,7 +41,15 @@ else
   ./build/bench/ibl_bench_prefilter "$csv.new" "$maps"/*.exr
   mv "$csv.new" "$csv"
 fi
-/usr/bin/python3 scripts/chart_prefilter.py "$csv" docs/prefilter_chart.png
+ggx_csv=docs/prefilter_ggx_bench.csv
+if [ -e "$ggx_csv" ] && [ $force -eq 0 ]; then
+  echo "$ggx_csv exists: charting it (use --force to measure again)"
+else
+  rm -f "$ggx_csv.new"
+  ./build/bench/ibl_bench_prefilter --ggx "$ggx_csv.new" "$maps"/*.exr
+  mv "$ggx_csv.new" "$ggx_csv"
+fi
+/usr/bin/python3 scripts/chart_prefilter.py "$csv" docs/prefilter_chart.png "$ggx_csv"
 ./build/bench/ibl_microbench --benchmark_min_time=0.5 | tee docs/microbench.txt
 render_csv=docs/render_bench.csv
 if [ -e "$render_csv" ] && [ $force -eq 0 ]; then

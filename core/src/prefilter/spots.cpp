@@ -204,12 +204,64 @@ double far_part_weight(const Lobe& lobe, const Partition& part) {
 // as a point with the kernel k w (no discrete normalisation: the far part is wider than any
 // source texel) on a grid of texels at most near / kFarTexels wide and added to `out` by
 // bilinear reads of that grid, or directly where the output is no finer.
+// The far part's clusters again grouped, in cells of near / 2 (Barnes & Hut 1986, one level):
+// from an output direction more than kFarGroupRatio group extents from a group's centre, the
+// group is summed as one point, else its clusters one by one. With the power-weighted mean
+// direction as the centre the first-order term cancels; the second order, half the
+// kernel's Laplacian times the spread's variance, is 2 (extent / distance)^2 of the group's
+// far part for a tail k ~ theta^-4 (GGX's) and spots spread evenly over a disk: 3% of it at
+// 8 extents, where the far part itself is a few % of the lobe. On studio.exr's
+// softboxes (thousands of clusters) every output texel had summed every cluster: 2.4-3.3 s
+// for a roughness 0.1 map.
+constexpr double kFarGroupRatio = 8.0;
+
+struct FarGroup {
+  Vec3 dir;               // power-weighted mean direction
+  double power[3] = {0, 0, 0};
+  double cos_limit = 1;   // an output below this cosine to dir takes the group as one point
+  std::vector<std::size_t> members;
+};
+
+std::vector<FarGroup> far_groups(const std::vector<Vec3>& dirs, const std::vector<PointSpot>& points, double cell) {
+  const int rows = std::max(1, static_cast<int>(std::ceil(kPi / cell)));
+  const int cols = 2 * rows;
+  std::vector<FarGroup> groups;
+  std::unordered_map<std::size_t, std::size_t> slot;
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    const double theta = std::acos(std::clamp(points[j].cos_t, -1.0, 1.0));
+    double u = points[j].phi / kTwoPi;
+    u -= std::floor(u);
+    const int cy = std::min(rows - 1, static_cast<int>(theta / kPi * rows));
+    const int cx = std::min(cols - 1, static_cast<int>(u * cols));
+    const auto found = slot.emplace(static_cast<std::size_t>(cy) * cols + cx, groups.size());
+    if (found.second) groups.emplace_back();
+    FarGroup& g = groups[found.first->second];
+    g.members.push_back(j);
+    const double lum = luminance(points[j].power);
+    g.dir += dirs[j] * (lum > 0 ? lum : 1e-30);
+    for (int c = 0; c < 3; ++c) g.power[c] += points[j].power[c];
+  }
+  for (FarGroup& g : groups) {
+    g.dir = g.dir.length() > 0 ? g.dir * (1.0 / g.dir.length()) : dirs[g.members.front()];
+    double extent = 0;
+    for (std::size_t j : g.members) extent = std::max(extent, std::acos(std::clamp(g.dir.dot(dirs[j]), -1.0, 1.0)));
+    g.cos_limit = extent > 0 ? std::cos(std::min(kPi, kFarGroupRatio * extent)) : 1.0;
+  }
+  return groups;
+}
+
+// The far part of two_scales (above): the spots clustered in cells of near / 16, each summed
+// as a point with the kernel k w (no discrete normalisation: the far part is wider than any
+// source texel) on a grid of texels at most near / kFarTexels wide and added to `out` by
+// bilinear reads of that grid, or directly where the output is no finer; clusters far from
+// an output texel are summed by group (far_groups).
 void add_far_part(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, const Lobe& lobe,
                   const Partition& part, double near, const std::function<bool()>& keep_going) {
   const std::vector<PointSpot> points =
       point_spots(spots, sw, sh, out.convention(), cluster_rows_for_cell(near / 16.0, sh));
   std::vector<Vec3> dirs;
   for (const PointSpot& p : points) dirs.emplace_back(p.sin_t * std::cos(p.phi), p.sin_t * std::sin(p.phi), p.cos_t);
+  const std::vector<FarGroup> groups = far_groups(dirs, points, 0.5 * near);
   int wc = 16;
   while (wc < out.width() && kTwoPi / wc > near / kFarTexels) wc *= 2;
   const bool direct = wc >= out.width();
@@ -221,11 +273,18 @@ void add_far_part(EnvMap& out, const std::vector<Spot>& spots, int sw, int sh, c
       for (int x = 0; x < grid.width(); ++x) {
         const Vec3 o = grid.texel_direction(x, y);
         double acc[3] = {0, 0, 0};
-        for (std::size_t j = 0; j < points.size(); ++j) {
-          const double t = o.dot(dirs[j]);
-          if (!(t > 0.0) || t > part.t_half) continue;
+        const auto add = [&](double t, const auto& power) {
+          if (!(t > 0.0) || t > part.t_half) return;
           const double k = lobe.kernel(t) * part.far(t);
-          for (int c = 0; c < 3; ++c) acc[c] += k * points[j].power[c];
+          for (int c = 0; c < 3; ++c) acc[c] += k * power[c];
+        };
+        for (const FarGroup& g : groups) {
+          const double tg = o.dot(g.dir);
+          if (tg < g.cos_limit) {
+            add(tg, g.power);
+            continue;
+          }
+          for (std::size_t j : g.members) add(o.dot(dirs[j]), points[j].power);
         }
         grid.set(x, y, grid.at(x, y) + Rgb(static_cast<float>(acc[0]), static_cast<float>(acc[1]), static_cast<float>(acc[2])));
       }
