@@ -4,7 +4,8 @@
 set(IBL_CORE_BASE      base/error.cpp base/memory_budget.cpp base/progress.cpp)
 set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.cpp sphere/frame.cpp
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
-                       sphere/stats.cpp sphere/ggx.cpp sphere/bspline_map.cpp sphere/map_reader.cpp)
+                       sphere/stats.cpp sphere/ggx.cpp sphere/bspline_map.cpp sphere/map_reader.cpp
+                       sphere/cap_moment.cpp)
 set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/png_precheck.cpp io/exr_precheck.cpp io/content_hash.cpp io/input_file.cpp io/map_storage.cpp)
 set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/ggx_kernel.cpp prefilter/dfg.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/sh_project.cpp prefilter/sh_render.cpp
@@ -15,7 +16,8 @@ set(IBL_CORE_LIGHT     light/sun_grid.cpp light/sun_background.cpp light/sun_reg
                        light/hybrid.cpp light/occlusion.cpp light/shadow_catcher.cpp light/sky.cpp)
 set(IBL_CORE_RENDER    render/display.cpp render/scene.cpp render/scene_file.cpp render/shape.cpp
                        render/mesh.cpp
-                       render/mandelbulb.cpp render/principled.cpp render/tracer.cpp render/reference_tracer.cpp)
+                       render/mandelbulb.cpp render/principled.cpp render/sun_blocked.cpp render/tracer.cpp
+                       render/reference_tracer.cpp)
 set(IBL_CORE_EXPORT    export/pov_export.cpp export/blender_export.cpp)
 
 set(IBL_CORE_SOURCES)

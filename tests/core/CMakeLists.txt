@@ -9,13 +9,13 @@ set(CORE_TEST_SOURCES
   sphere/convention_test.cpp sphere/envmap_test.cpp sphere/bspline_map_test.cpp sphere/equirect_test.cpp sphere/frame_test.cpp
   base/memory_budget_test.cpp sphere/rng_test.cpp sphere/sampling_test.cpp sphere/sequence_test.cpp sphere/env_sampler_test.cpp
   io/image_io_test.cpp io/atomic_file_test.cpp io/map_storage_test.cpp
-  sphere/ggx_test.cpp prefilter/ggx_kernel_test.cpp prefilter/ggx_prefilter_test.cpp prefilter/dfg_test.cpp
+  sphere/ggx_test.cpp sphere/cap_moment_test.cpp prefilter/ggx_kernel_test.cpp prefilter/ggx_prefilter_test.cpp prefilter/dfg_test.cpp
   prefilter/zonal_test.cpp prefilter/spots_test.cpp prefilter/kernel_power_test.cpp prefilter/fft_test.cpp prefilter/readback_model_test.cpp prefilter/sh_test.cpp prefilter/exact_test.cpp prefilter/check_reference_test.cpp
   prefilter/prefilter_test.cpp prefilter/prefilter_set_test.cpp prefilter/prefilter_folder_test.cpp
   light/sun_test.cpp light/median_cut_test.cpp light/hybrid_test.cpp light/occlusion_test.cpp
   light/shadow_catcher_test.cpp light/sky_test.cpp
   render/shape_test.cpp render/mesh_test.cpp render/scene_file_test.cpp render/tracer_test.cpp
-  render/stability_test.cpp render/principled_test.cpp)
+  render/stability_test.cpp render/principled_test.cpp render/sun_blocked_test.cpp)
 set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp render/principled_data_test.cpp
   light/light_data_test.cpp)
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -98,13 +99,25 @@ struct CatcherSample {
 // L = E_sun / (2pi extent), E_sun c_sun is exactly the irradiance the disk gives,
 // (n.d)(1 - extent/2) E_sun when it is above the horizon. A channel whose denominator is 0 (nothing
 // lights it) has ratio 1. Nothing occluding gives exactly 1 in every channel.
+// Where the part of the sun's disk that objects block is known in closed form (tracer.cpp:
+// spheres, whose caps do not overlap each other on the disk): returns true and sets *blocked
+// to its first moment, the integral of w over that part (sphere/cap_moment.h), for the point
+// p of the plane (the catcher's frame); false leaves the point to the cone samples.
+using SunBlockedMomentFn = std::function<bool(const Vec3& p, Vec3* blocked)>;
+
 class ShadowCatcher {
  public:
   // Builds the EnvSampler of `residual` once. Throws Error(kInvalidArgument) for a bad plane
   // (zero or non-finite normal, non-finite point), sun, empty OcclusionFn or settings
   // (samples < 1, occlusion_distance not > 0).
+  //
+  // With `sun_closed_form`, a point whose sun disk lies wholly above the plane's horizon and
+  // for which it returns true gets the sun's terms exactly, without samples: with M the
+  // moments of the disk (cap_moment) and of its blocked part, and Omega = 2 pi extent,
+  //   c_sun = n.M_disk / Omega,  c_sun V_sun = n.(M_disk - M_blocked) / Omega.
   ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, EnvMap residual,
-                OcclusionFn occluded, const CatcherSettings& settings = {});
+                OcclusionFn occluded, const CatcherSettings& settings = {},
+                SunBlockedMomentFn sun_closed_form = {});
 
   // p is projected onto the plane first. `seed` picks the sample points (ratio_map uses
   // point_seed(settings.seed, index)).
@@ -121,6 +134,7 @@ class ShadowCatcher {
   EnvSampler sampler_;
   OcclusionFn occluded_;
   CatcherSettings settings_;
+  SunBlockedMomentFn sun_closed_form_;
 };
 
 // How the catcher is used: the background seen through the plane, times the ratio.

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "ibl/error.h"
+#include "sphere/cap_moment.h"
 #include "sphere/frame.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -180,13 +181,15 @@ EnvIrradiance environment_irradiance(const Vec3& p, const Vec3& n, const EnvMap&
 }
 
 ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, EnvMap residual,
-                             OcclusionFn occluded, const CatcherSettings& settings)
+                             OcclusionFn occluded, const CatcherSettings& settings,
+                             SunBlockedMomentFn sun_closed_form)
     : plane_{plane.point, unit(plane.normal, "ShadowCatcher: plane normal")},
       sun_(sun),
       residual_(std::move(residual)),
       sampler_(residual_),
       occluded_(std::move(occluded)),
-      settings_(settings) {
+      settings_(settings),
+      sun_closed_form_(std::move(sun_closed_form)) {
   require_finite(plane.point, "ShadowCatcher: plane point");
   sun_.direction = unit(sun.direction, "ShadowCatcher: sun direction");
   check_sun(sun_, "ShadowCatcher");
@@ -210,7 +213,23 @@ CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) cons
 
   const Rgb& e_sun = sun_.irradiance;
   double sun_un[3] = {0, 0, 0}, sun_oc[3] = {0, 0, 0};
-  if (e_sun.x != 0.0f || e_sun.y != 0.0f || e_sun.z != 0.0f) {
+  const double half_angle = std::acos(std::clamp(1.0 - sun_.extent, -1.0, 1.0));
+  Vec3 blocked(0, 0, 0);
+  const bool closed = (e_sun.x != 0.0f || e_sun.y != 0.0f || e_sun.z != 0.0f) && sun_.extent > 0.0 &&
+                      sun_closed_form_ && n.dot(sun_.direction) > std::sin(half_angle) &&
+                      sun_closed_form_(p, &blocked);
+  if (closed) {
+    const Vec3 disk = cap_moment(sun_.direction, half_angle);
+    const double omega = kTwoPi * sun_.extent;
+    const double c_sun = n.dot(disk) / omega;
+    const double c_visible = std::clamp(n.dot(disk - blocked) / omega, 0.0, c_sun);
+    out.sun_visibility = c_visible / c_sun;
+    const double e[3] = {e_sun.x, e_sun.y, e_sun.z};
+    for (int k = 0; k < 3; ++k) {
+      sun_un[k] = e[k] * c_sun;
+      sun_oc[k] = e[k] * c_visible;
+    }
+  } else if (e_sun.x != 0.0f || e_sun.y != 0.0f || e_sun.z != 0.0f) {
     const SunSums s = sun_sums(p, n, sun_.direction, sun_.extent, occluded_, settings_.sun_samples,
                                sub_seed(seed, kStreamSun));
     out.sun_visibility = visibility_of(s);

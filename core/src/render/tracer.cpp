@@ -13,6 +13,7 @@
 #include "prefilter/ggx_kernel.h"
 #include "render/display.h"
 #include "render/principled.h"
+#include "render/sun_blocked.h"
 #include "ibl/error.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -379,7 +380,8 @@ class Floor {
     OcclusionFn occluded = [sh, sc](const Vec3& o, const Vec3& d, double t_max) {
       return sc->occluded(Ray{sh->from_map(o), sh->from_map(d)}, 0, t_max);
     };
-    catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs);
+    catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs,
+                     sun_blocked_by_spheres(scene, sun, scene.environment.rotation));
     has_sun_ = lighting.has_sun;
     sun_dir_ = shader.from_map(sun.direction).normalized();
     sun_half_angle_ = sun.half_angle;

@@ -1,0 +1,77 @@
+// The caps' and lenses' first moments (sphere/cap_moment.h) against a brute-force sum over a
+// fine equal-area grid of the sphere.
+#include "sphere/cap_moment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sphere/rng.h"
+
+namespace ibl {
+namespace {
+
+// integral over A n B of w dw by midpoint sums on an n x 2n grid in (cos theta, phi).
+Vec3 brute_lens(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
+  Vec3 sum(0, 0, 0);
+  const double cos_a = std::cos(a), cos_b = std::cos(b);
+  const double dz = 2.0 / n, dphi = kPi / n, dw = dz * dphi;
+  for (int i = 0; i < n; ++i) {
+    const double z = -1 + (i + 0.5) * dz, r = std::sqrt(1 - z * z);
+    for (int j = 0; j < 2 * n; ++j) {
+      const double phi = (j + 0.5) * dphi;
+      const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
+      if (w.dot(ca) >= cos_a && w.dot(cb) >= cos_b) sum += w * dw;
+    }
+  }
+  return sum;
+}
+
+Vec3 random_unit(Pcg32& rng) {
+  const double z = 2 * rng.next_double() - 1, phi = kTwoPi * rng.next_double(), r = std::sqrt(1 - z * z);
+  return Vec3(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+TEST(CapMoment, CapIsPiSinSquaredAlongItsAxis) {
+  const Vec3 c = Vec3(0.3, -0.5, 0.8).normalized();
+  const Vec3 brute = brute_lens(c, 0.4, c, 0.4, 1500);
+  const Vec3 m = cap_moment(c, 0.4);
+  EXPECT_NEAR((m - brute).length(), 0.0, 2e-4);
+  EXPECT_NEAR(m.length(), kPi * std::sin(0.4) * std::sin(0.4), 1e-12);
+}
+
+TEST(CapMoment, LensAgainstBruteForce) {
+  Pcg32 rng(5);
+  int overlapping = 0;
+  for (int k = 0; k < 24; ++k) {
+    const Vec3 ca = random_unit(rng);
+    // b's axis within a + b of a's for most draws, so that they overlap.
+    const double a = 0.05 + 0.6 * rng.next_double(), b = 0.05 + 0.6 * rng.next_double();
+    const Vec3 off = random_unit(rng);
+    const Vec3 side = (off - ca * off.dot(ca)).normalized();
+    const double g = 1.2 * (a + b) * rng.next_double();
+    const Vec3 cb = ca * std::cos(g) + side * std::sin(g);
+    const Vec3 want = brute_lens(ca, a, cb, b, 1200);
+    const Vec3 got = lens_moment(ca, a, cb, b);
+    if (want.length() > 0) ++overlapping;
+    // The grid's error is about its cell (3e-6 sr) times the boundary's length in cells.
+    EXPECT_NEAR((got - want).length(), 0.0, 3e-4 + 2e-3 * want.length())
+        << "a " << a << " b " << b << " g " << g << " got " << got.x << "," << got.y << "," << got.z
+        << " want " << want.x << "," << want.y << "," << want.z;
+    // Symmetric in its two caps.
+    EXPECT_NEAR((lens_moment(cb, b, ca, a) - got).length(), 0.0, 1e-12);
+  }
+  EXPECT_GT(overlapping, 12);
+}
+
+TEST(CapMoment, ContainedAndDisjointCaps) {
+  const Vec3 z(0, 0, 1), x(1, 0, 0);
+  EXPECT_EQ(lens_moment(z, 0.3, x, 0.4).length(), 0.0);  // 90 degrees apart
+  const Vec3 near_z = Vec3(0.05, 0, 1).normalized();
+  EXPECT_NEAR((lens_moment(z, 0.5, near_z, 0.1) - cap_moment(near_z, 0.1)).length(), 0.0, 1e-15);
+  EXPECT_NEAR((lens_moment(near_z, 0.1, z, 0.5) - cap_moment(near_z, 0.1)).length(), 0.0, 1e-15);
+  EXPECT_EQ(lens_moment(z, 0.0, z, 0.5).length(), 0.0);  // a point has no area
+}
+
+}  // namespace
+}  // namespace ibl
