@@ -16,24 +16,10 @@
 #include "ibl/reference_tracer.h"
 #include "ibl/scene_file.h"
 #include "ibl/tracer.h"
+#include "render/sphere_scene.h"
 
 namespace ibl {
 namespace {
-
-// A unit sphere of material `m` at the origin, seen from 4 units away and 25 degrees above.
-Scene lone_sphere(const Material& m, int size) {
-  Scene s;
-  s.camera.position = Vec3(0, -4 * std::cos(0.44), 4 * std::sin(0.44));
-  s.camera.look_at = Vec3(0, 0, 0);
-  s.camera.up = Vec3(0, 0, 1);
-  s.camera.vertical_fov = 0.6;
-  s.camera.width = size;
-  s.camera.height = size;
-  s.materials = {m};
-  s.objects.push_back({m.name, std::make_shared<SphereShape>(Sphere{Vec3(0, 0, 0), 1.0}), 0});
-  s.floor.enabled = false;
-  return s;
-}
 
 struct Errors {
   double plain = 0;      // region_error().relative() of the plain tracer
@@ -42,7 +28,9 @@ struct Errors {
 };
 
 Errors measure(const Material& m, const EnvMap& input, const std::string& label) {
-  Scene s = lone_sphere(m, 40);
+  // 40x40 pixels, seen from 25 degrees above, 16 jittered samples a pixel (set below).
+  Scene s = test::sphere_scene(m, 40, 0.44);
+  s.render.jitter = true;
   ReferenceSettings rs;
   rs.samples = 1024;
   rs.max_bounces = 1;  // a lone convex sphere: nothing to bounce off

@@ -15,19 +15,13 @@
 #include "ibl/sky.h"
 #include "ibl/tracer.h"
 #include "render/principled.h"
+#include "render/sphere_scene.h"
 #include "sphere/rng.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
 
 namespace ibl {
 namespace {
-
-EnvMap constant_map(int w, int h, const Rgb& c) {
-  EnvMap m(w, h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) m.set(x, y, c);
-  return m;
-}
 
 Material principled(const Rgb& base, double metallic, double roughness, double ior = 1.5) {
   Material m;
@@ -40,30 +34,12 @@ Material principled(const Rgb& base, double metallic, double roughness, double i
   return m;
 }
 
-// One unit sphere at the origin seen from -Y, every sample at the pixel centre.
-Scene sphere_scene(const Material& m, int size) {
-  Scene s;
-  s.camera.position = Vec3(0, -4, 0);
-  s.camera.look_at = Vec3(0, 0, 0);
-  s.camera.up = Vec3(0, 0, 1);
-  s.camera.vertical_fov = 0.6;
-  s.camera.width = size;
-  s.camera.height = size;
-  s.materials = {m};
-  s.objects.push_back({"ball", std::make_shared<SphereShape>(Sphere{Vec3(0, 0, 0), 1.0}), 0});
-  s.floor.enabled = false;
-  s.render.samples = 1;
-  s.render.jitter = false;
-  return s;
-}
+using test::constant_map;
+using test::sphere_scene;
 
 bool pixel_hit(const Scene& s, int x, int y, Vec3* n, Vec3* dir) {
-  const Vec3 d = camera_ray(catcher_camera(s.camera), x + 0.5, y + 0.5).normalized();
-  *dir = d;
-  SurfaceHit h;
-  if (!s.objects[0].shape->intersect(Ray{s.camera.position, d}, 0, 1e30, &h)) return false;
-  *n = h.normal;
-  return true;
+  Vec3 p;
+  return test::pixel_hit(s, x, y, &p, n, dir);
 }
 
 TEST(Principled, WhiteMaterialsReflectAConstantMapExactly) {

@@ -18,44 +18,14 @@
 #include "sphere/sequence.h"
 #include "ibl/shadow_catcher.h"
 #include "ibl/sky.h"
+#include "render/sphere_scene.h"
 
 namespace ibl {
 namespace {
 
-EnvMap constant_map(int w, int h, const Rgb& c) {
-  EnvMap m(w, h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) m.set(x, y, c);
-  return m;
-}
-
-// One sphere of radius 1 at the origin, seen from -Y, every sample at the pixel centre.
-Scene sphere_scene(const Material& m, int size = 24) {
-  Scene s;
-  s.camera.position = Vec3(0, -4, 0);
-  s.camera.look_at = Vec3(0, 0, 0);
-  s.camera.up = Vec3(0, 0, 1);
-  s.camera.vertical_fov = 0.6;
-  s.camera.width = size;
-  s.camera.height = size;
-  s.materials = {m};
-  s.objects.push_back({"ball", std::make_shared<SphereShape>(Sphere{Vec3(0, 0, 0), 1.0}), 0});
-  s.floor.enabled = false;
-  s.render.samples = 1;
-  s.render.jitter = false;
-  return s;
-}
-
-// The centre ray of pixel (x, y) (always) and its hit with the scene's object 0, if any.
-bool pixel_hit(const Scene& s, int x, int y, Vec3* p, Vec3* n, Vec3* dir) {
-  const Vec3 d = camera_ray(catcher_camera(s.camera), x + 0.5, y + 0.5).normalized();
-  *dir = d;
-  SurfaceHit h;
-  if (!s.objects[0].shape->intersect(Ray{s.camera.position, d}, 0, 1e30, &h)) return false;
-  *p = s.camera.position + d * h.t;
-  *n = h.normal;
-  return true;
-}
+using test::constant_map;
+using test::pixel_hit;
+using test::sphere_scene;
 
 TEST(Tracer, FurnaceEveryMaterialShowsTheBackground) {
   // A constant map L and a white surface: diffuse reflects E/pi = L, a normalised Phong lobe

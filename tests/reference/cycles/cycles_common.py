@@ -183,10 +183,17 @@ def camera_rays(scene):
 def label_pixels(scene):
     """Per pixel centre: the sphere index hit first, -2 for the floor, -1 for the background;
     and the floor point (x, y) where the floor is hit."""
+    label, point, _ = pixel_geometry(scene)
+    return label, point
+
+
+def pixel_geometry(scene):
+    """label_pixels' label and floor point, and n.v where a sphere is hit (0 elsewhere)."""
     pos, d = camera_rays(scene)
     h, w, _ = d.shape
     best = np.full((h, w), np.inf)
     label = np.full((h, w), -1, int)
+    nv = np.zeros((h, w))
     for i, o in enumerate(scene["objects"]):
         if o["type"] != "sphere":
             continue
@@ -199,12 +206,15 @@ def label_pixels(scene):
         hit = (disc > 0) & (t > 0) & (t < best)
         best[hit] = t[hit]
         label[hit] = i
+        n = (pos[None, None, :] + d * t[:, :, None] - c) / rad
+        nv[hit] = -np.sum(d * n, axis=2)[hit]
     fz = scene["floor"].get("height", 0.0)
     tf = (fz - pos[2]) / np.where(d[:, :, 2] < 0, d[:, :, 2], -1e-300)
     floor = (d[:, :, 2] < 0) & (tf < best) & (label == -1)
     label[floor] = -2
     point = pos[None, None, :2] + d[:, :, :2] * np.where(floor, tf, 0)[:, :, None]
-    return label, point
+    nv[label < 0] = 0
+    return label, point, nv
 
 
 def erode(mask):

@@ -50,25 +50,6 @@ LIMITS = {
 }
 
 
-def sphere_geometry(scene):
-    """Per pixel centre: the label (cc.label_pixels) and n.v where a sphere is hit."""
-    label, _ = cc.label_pixels(scene)
-    pos, d = cc.camera_rays(scene)
-    nv = np.zeros(label.shape)
-    for i, o in enumerate(scene["objects"]):
-        c = np.array(o["center"], float)
-        rad = o.get("radius", 1.0)
-        oc = pos - c
-        b = d @ oc
-        disc = b * b - (oc @ oc - rad * rad)
-        t = -b - np.sqrt(np.maximum(disc, 0))
-        p = pos[None, None, :] + d * t[:, :, None]
-        n = (p - c) / rad
-        here = label == i
-        nv[here] = -np.sum(d * n, axis=2)[here]
-    return label, nv
-
-
 def errors(got, truth, mask, nv):
     """(mean |dL| / mean L where n.v > NV_MIN, the signed mean dL / mean L there,
     [per n.v bin of 0.1: (pixels, error or None)])."""
@@ -140,7 +121,7 @@ def main():
             seeds.append(cc.rgb_of(cc.read_exr(exr), "Combined"))
         truth = 0.5 * (seeds[0] + seeds[1])
         ours = {v: cc.ibl_render(args.ibl, paths[v], os.path.join(out, f"{label}_ours_{v}"))[0] for v in paths}
-        labels, nv = sphere_geometry(scene)
+        labels, _, nv = cc.pixel_geometry(scene)
         r = {}
         for i, o in enumerate(scene["objects"]):
             mat = materials[o["material"]]
