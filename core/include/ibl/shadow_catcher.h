@@ -105,6 +105,17 @@ struct CatcherSample {
 // p of the plane (the catcher's frame); false leaves the point to the cone samples.
 using SunBlockedMomentFn = std::function<bool(const Vec3& p, Vec3* blocked)>;
 
+// Where the sky directions that objects block within occlusion_distance are known without
+// rays (tracer.cpp: spheres above the plane): returns true and fills *caps with caps (unit
+// axis, half-angle; the catcher's frame) whose union is exactly the blocked set at the point p
+// of the plane (where they overlap, the overlap is counted once); false leaves the point to
+// the samples.
+struct BlockedCap {
+  Vec3 axis;
+  double half_angle = 0;
+};
+using EnvBlockedCapsFn = std::function<bool(const Vec3& p, std::vector<BlockedCap>* caps)>;
+
 class ShadowCatcher {
  public:
   // Builds the EnvSampler of `residual` once. Throws Error(kInvalidArgument) for a bad plane
@@ -115,9 +126,19 @@ class ShadowCatcher {
   // for which it returns true gets the sun's terms exactly, without samples: with M the
   // moments of the disk (cap_moment) and of its blocked part, and Omega = 2 pi extent,
   //   c_sun = n.M_disk / Omega,  c_sun V_sun = n.(M_disk - M_blocked) / Omega.
+  //
+  // With `env_closed_form`, a point for which it returns true gets the sky's terms without
+  // rays or samples: E_env_unoccluded = the texel sum of L max(0, n.w) dw over the residual
+  // (the same at every point of the plane: made once), and E_env_occluded = that minus, for
+  // each cap, int L max(0, n.w) dw over the cap: the residual's spots (texels over 32x its
+  // mean luminance, at most 4096, the brightest first) one by one at their texel centres, and
+  // the rest by a fixed rule (Gauss-Legendre in cos theta about the axis, kCapRings rings of
+  // kCapAzimuths points), read bilinearly from the level of its pyramid whose texels match
+  // the rule's spacing ("split first, then fit": a rule through a spot would miss it or
+  // weight it by a ring's area). Deterministic: no noise, and exactly 1 where no cap is given.
   ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, EnvMap residual,
                 OcclusionFn occluded, const CatcherSettings& settings = {},
-                SunBlockedMomentFn sun_closed_form = {});
+                SunBlockedMomentFn sun_closed_form = {}, EnvBlockedCapsFn env_closed_form = {});
 
   // p is projected onto the plane first. `seed` picks the sample points (ratio_map uses
   // point_seed(settings.seed, index)).
@@ -135,6 +156,18 @@ class ShadowCatcher {
   OcclusionFn occluded_;
   CatcherSettings settings_;
   SunBlockedMomentFn sun_closed_form_;
+  EnvBlockedCapsFn env_closed_form_;
+  // For env_closed_form_: the residual's spots (its brightest texels, as points of power
+  // L dw), the rest without them (smooth_) and its coarser levels.
+  struct SkySpot {
+    Vec3 direction;
+    Rgb power;
+  };
+  std::vector<SkySpot> spots_;
+  EnvMap smooth_;
+  std::vector<EnvMap> levels_;
+  Rgb env_unoccluded_exact_{0, 0, 0};
+  Rgb cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps, std::size_t index) const;
 };
 
 // How the catcher is used: the background seen through the plane, times the ratio.

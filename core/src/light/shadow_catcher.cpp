@@ -9,6 +9,8 @@
 #include <utility>
 
 #include "ibl/error.h"
+#include "prefilter/pyramid.h"
+#include "prefilter/zonal.h"
 #include "sphere/cap_moment.h"
 #include "sphere/frame.h"
 #include "sphere/sampling.h"
@@ -182,14 +184,15 @@ EnvIrradiance environment_irradiance(const Vec3& p, const Vec3& n, const EnvMap&
 
 ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, EnvMap residual,
                              OcclusionFn occluded, const CatcherSettings& settings,
-                             SunBlockedMomentFn sun_closed_form)
+                             SunBlockedMomentFn sun_closed_form, EnvBlockedCapsFn env_closed_form)
     : plane_{plane.point, unit(plane.normal, "ShadowCatcher: plane normal")},
       sun_(sun),
       residual_(std::move(residual)),
       sampler_(residual_),
       occluded_(std::move(occluded)),
       settings_(settings),
-      sun_closed_form_(std::move(sun_closed_form)) {
+      sun_closed_form_(std::move(sun_closed_form)),
+      env_closed_form_(std::move(env_closed_form)) {
   require_finite(plane.point, "ShadowCatcher: plane point");
   sun_.direction = unit(sun.direction, "ShadowCatcher: sun direction");
   check_sun(sun_, "ShadowCatcher");
@@ -203,6 +206,90 @@ ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, En
   if (!(settings.occlusion_distance > 0.0)) {
     invalid("ShadowCatcher: occlusion_distance must be > 0");
   }
+  if (env_closed_form_ && !residual_.empty()) {
+    // The unoccluded sky at the plane's normal, by the texel sum (the same everywhere on it).
+    double e[3] = {0, 0, 0};
+    for (int y = 0; y < residual_.height(); ++y) {
+      const double omega = residual_.texel_solid_angle(y);
+      for (int x = 0; x < residual_.width(); ++x) {
+        const double c = plane_.normal.dot(residual_.texel_direction(x, y));
+        if (c <= 0.0) continue;
+        const Rgb l = residual_.at(x, y);
+        for (int k = 0; k < 3; ++k) e[k] += l[k] * c * omega;
+      }
+    }
+    env_unoccluded_exact_ = Rgb(static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2]));
+    // The spots: texels over 32x the mean luminance (solid-angle weighted), brightest first.
+    double lum_sum = 0;
+    for (int y = 0; y < residual_.height(); ++y) {
+      const double omega = residual_.texel_solid_angle(y);
+      for (int x = 0; x < residual_.width(); ++x) lum_sum += luminance(residual_.at(x, y)) * omega;
+    }
+    const double threshold = 32.0 * lum_sum / (4.0 * kPi);
+    std::vector<std::pair<double, std::pair<int, int>>> bright;
+    for (int y = 0; y < residual_.height(); ++y)
+      for (int x = 0; x < residual_.width(); ++x) {
+        const double l = luminance(residual_.at(x, y));
+        if (l > threshold) bright.push_back({-l, {x, y}});
+      }
+    std::sort(bright.begin(), bright.end());
+    if (bright.size() > 4096) bright.resize(4096);
+    smooth_ = residual_;
+    for (const auto& [neg, xy] : bright) {
+      const auto [x, y] = xy;
+      spots_.push_back({residual_.texel_direction(x, y), residual_.at(x, y) * static_cast<float>(residual_.texel_solid_angle(y))});
+      smooth_.set(x, y, Rgb(0, 0, 0));
+    }
+    if (smooth_.width() % 2 == 0 && smooth_.height() % 2 == 0) levels_ = coarser_levels(smooth_, 4);
+  }
+}
+
+Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps, std::size_t index) const {
+  const BlockedCap& cap = caps[index];
+  // Where caps overlap, the overlap belongs to the first of them: a direction in an earlier
+  // cap is skipped here.
+  const auto in_earlier = [&](const Vec3& w) {
+    for (std::size_t j = 0; j < index; ++j) {
+      if (w.dot(caps[j].axis) >= std::cos(caps[j].half_angle)) return true;
+    }
+    return false;
+  };
+  constexpr int kCapRings = 6, kCapAzimuths = 16;
+  const double cos_b = std::cos(cap.half_angle);
+  const double omega = kTwoPi * (1.0 - cos_b);
+  if (!(omega > 0.0)) return Rgb(0, 0, 0);
+  // The level whose texel is about the rule's spacing, sqrt(omega / points): finer levels
+  // would alias between the points, coarser ones blur beyond the cap.
+  const double spacing = std::sqrt(omega / (kCapRings * kCapAzimuths));
+  double sum[3] = {0, 0, 0};
+  for (const SkySpot& spot : spots_) {
+    if (spot.direction.dot(cap.axis) < cos_b || in_earlier(spot.direction)) continue;
+    const double c = n.dot(spot.direction);
+    if (c <= 0.0) continue;
+    for (int k = 0; k < 3; ++k) sum[k] += spot.power[k] * c;
+  }
+  const EnvMap* map = &smooth_;
+  for (const EnvMap& level : levels_) {
+    if (kTwoPi / level.width() > spacing) break;
+    map = &level;
+  }
+  static const GaussLegendreRule rule = gauss_legendre(kCapRings, 0.0, 1.0);
+  const Frame f = make_frame(cap.axis);
+  for (int i = 0; i < kCapRings; ++i) {
+    const double u = cos_b + (1.0 - cos_b) * rule.nodes[static_cast<std::size_t>(i)];
+    const double sin_u = std::sqrt(std::max(0.0, 1.0 - u * u));
+    const double w_ring = rule.weights[static_cast<std::size_t>(i)] * (1.0 - cos_b) * kTwoPi / kCapAzimuths;
+    for (int j = 0; j < kCapAzimuths; ++j) {
+      // Each ring turned by half a step from the last, so the points do not line up.
+      const double phi = kTwoPi * (j + 0.5 * (i % 2)) / kCapAzimuths;
+      const Vec3 w = f.to_world(Vec3(sin_u * std::cos(phi), sin_u * std::sin(phi), u));
+      const double c = n.dot(w);
+      if (c <= 0.0 || in_earlier(w)) continue;
+      const Rgb l = map->lookup(w);
+      for (int k = 0; k < 3; ++k) sum[k] += l[k] * c * w_ring;
+    }
+  }
+  return Rgb(static_cast<float>(sum[0]), static_cast<float>(sum[1]), static_cast<float>(sum[2]));
 }
 
 CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) const {
@@ -245,9 +332,18 @@ CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) cons
   out.sun_unoccluded = Rgb(static_cast<float>(sun_un[0]), static_cast<float>(sun_un[1]),
                            static_cast<float>(sun_un[2]));
 
-  const EnvIrradiance env =
-      environment_irradiance(p, n, residual_, sampler_, occluded_, settings_.occlusion_distance,
-                             settings_.env_samples, seed);
+  EnvIrradiance env;
+  thread_local std::vector<BlockedCap> caps;
+  caps.clear();
+  if (env_closed_form_ && !residual_.empty() && env_closed_form_(p, &caps)) {
+    env.unoccluded = env_unoccluded_exact_;
+    Rgb cut(0, 0, 0);
+    for (std::size_t i = 0; i < caps.size(); ++i) cut += cap_irradiance(n, caps, i);
+    for (int k = 0; k < 3; ++k) env.occluded[k] = std::max(0.0f, env.unoccluded[k] - cut[k]);
+  } else {
+    env = environment_irradiance(p, n, residual_, sampler_, occluded_, settings_.occlusion_distance,
+                                 settings_.env_samples, seed);
+  }
   out.env_unoccluded = env.unoccluded;
   out.env_occluded = env.occluded;
 

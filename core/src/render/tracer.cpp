@@ -13,7 +13,7 @@
 #include "prefilter/ggx_kernel.h"
 #include "render/display.h"
 #include "render/principled.h"
-#include "render/sun_blocked.h"
+#include "render/sphere_occluders.h"
 #include "ibl/error.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -381,7 +381,8 @@ class Floor {
       return sc->occluded(Ray{sh->from_map(o), sh->from_map(d)}, 0, t_max);
     };
     catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs,
-                     sun_blocked_by_spheres(scene, sun, scene.environment.rotation));
+                     sun_blocked_by_spheres(scene, sun, scene.environment.rotation),
+                     sky_blocked_by_spheres(scene, f.occlusion_distance, f.height, scene.environment.rotation));
     has_sun_ = lighting.has_sun;
     sun_dir_ = shader.from_map(sun.direction).normalized();
     sun_half_angle_ = sun.half_angle;

@@ -1,11 +1,14 @@
 // The catcher's sun term in closed form (render/sun_blocked.h) against its cone samples.
-#include "render/sun_blocked.h"
+#include "render/sphere_occluders.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "ibl/shadow_catcher.h"
+#include "ibl/sky.h"
+#include "ibl/tracer.h"
 
 namespace ibl {
 namespace {
@@ -86,6 +89,51 @@ TEST(SunBlocked, LeavesOtherShapesAndOverlapsToTheSamples) {
   EXPECT_FALSE(sun_blocked_by_spheres(s, sun, 0)(Vec3(0.1, 0, 0), &blocked));
   // A point sun has no closed form to give.
   EXPECT_FALSE(static_cast<bool>(sun_blocked_by_spheres(s, test_sun(0.0, Vec3(0, 0, 1)), 0)));
+}
+
+TEST(SkyBlocked, MatchesTheSamplesAroundASphere) {
+  // Two spheres resting on the floor under the built-in sky (the map turned): the sky they block at floor points out to 2 units, with the
+  // occlusion distance unbounded and 1.5, against 4096 MIS samples per strategy. The rule's
+  // error and the samples' are both well under 1% of the unoccluded sky.
+  Scene s;
+  s.materials.push_back(Material{});
+  s.objects.push_back({"a", std::make_shared<SphereShape>(Sphere{Vec3(0.2, -0.1, 0.5), 0.5}), 0});
+  // A neighbour, 1.2 away and smaller: from most points their caps overlap.
+  s.objects.push_back({"b", std::make_shared<SphereShape>(Sphere{Vec3(1.4, -0.1, 0.35), 0.35}), 0});
+  const double rot = 0.4;
+  const double cr = std::cos(rot), sr = std::sin(rot);
+  const auto from_map = [&](const Vec3& m) { return Vec3(cr * m.x - sr * m.y, sr * m.x + cr * m.y, m.z); };
+  const auto to_map = [&](const Vec3& w) { return Vec3(cr * w.x + sr * w.y, -sr * w.x + cr * w.y, w.z); };
+  const OcclusionFn occluded = [&](const Vec3& o, const Vec3& d, double t_max) {
+    return s.occluded(Ray{from_map(o), from_map(d)}, 0, t_max);
+  };
+  // The sky without its sun, as the tracer's floor sees it (the sun's shadow is the other
+  // closed form's): its penumbra would otherwise be a spot straddling the cap's edge.
+  const EnvMap sky = split_lighting(make_sky(256, 128), s).residual;
+  for (double distance : {std::numeric_limits<double>::infinity(), 1.5}) {
+    CatcherSettings cs;
+    cs.sun_samples = 1;
+    cs.env_samples = 4096;
+    cs.occlusion_distance = distance;
+    const ShadowCatcher sampled(horizontal_plane(0), DiskLight{}, sky, occluded, cs);
+    const ShadowCatcher exact(horizontal_plane(0), DiskLight{}, sky, occluded, cs, {},
+                              sky_blocked_by_spheres(s, distance, 0.0, rot));
+    double worst = 0;
+    int darkened = 0;
+    for (int k = 0; k < 24; ++k) {
+      const double r = 0.05 + 0.08 * k, phi = 0.7 * k;
+      const Vec3 p(0.2 + r * std::cos(phi), -0.1 + r * std::sin(phi), 0);
+      const CatcherSample a = exact.evaluate(to_map(p), 3), b = sampled.evaluate(to_map(p), 3);
+      const double un = luminance(b.env_unoccluded);
+      EXPECT_NEAR(luminance(a.env_unoccluded), un, 0.01 * un);
+      const double err = std::abs(luminance(a.env_occluded) - luminance(b.env_occluded)) / un;
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 0.01) << "at " << p.x << "," << p.y << " distance " << distance;
+      if (luminance(a.env_occluded) < 0.95 * luminance(a.env_unoccluded)) ++darkened;
+    }
+    EXPECT_GT(darkened, 8);
+    RecordProperty(std::isinf(distance) ? "worst_unbounded" : "worst_1_5", std::to_string(worst));
+  }
 }
 
 }  // namespace

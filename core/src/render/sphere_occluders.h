@@ -16,4 +16,13 @@ namespace ibl {
 
 SunBlockedMomentFn sun_blocked_by_spheres(const Scene& scene, const DiskLight& sun_map, double rotation);
 
+// The sky the spheres block from a floor point, for the catcher's env_closed_form
+// (shadow_catcher.h): each sphere within `occlusion_distance` blocks the cap of directions
+// whose first hit on it is nearer than that distance, a cap about its centre (derived in the
+// source): the union of those caps is exactly the blocked set, overlaps included, for spheres
+// wholly above the floor. A point where another shape lies within the distance is left to the
+// samples.
+EnvBlockedCapsFn sky_blocked_by_spheres(const Scene& scene, double occlusion_distance, double floor_height,
+                                        double rotation);
+
 }  // namespace ibl
