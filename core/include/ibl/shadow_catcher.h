@@ -131,7 +131,7 @@ class ShadowCatcher {
   // rays or samples: E_env_unoccluded = the texel sum of L max(0, n.w) dw over the residual
   // (the same at every point of the plane: made once), and E_env_occluded = that minus, for
   // each cap, int L max(0, n.w) dw over the cap: the residual's spots (texels over 32x its
-  // mean luminance, at most 4096, the brightest first) one by one at their texel centres, and
+  // mean luminance, at most 512, the brightest first) one by one at their texel centres, and
   // the rest by a fixed rule (Gauss-Legendre in cos theta about the axis, kCapRings rings of
   // kCapAzimuths points), read bilinearly from the level of its pyramid whose texels match
   // the rule's spacing ("split first, then fit": a rule through a spot would miss it or

@@ -219,7 +219,8 @@ ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, En
       }
     }
     env_unoccluded_exact_ = Rgb(static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2]));
-    // The spots: texels over 32x the mean luminance (solid-angle weighted), brightest first.
+    // The spots: texels over 32x the mean luminance (solid-angle weighted), the 512 brightest
+    // (each cap visits all of them; more cost more than the rule itself).
     double lum_sum = 0;
     for (int y = 0; y < residual_.height(); ++y) {
       const double omega = residual_.texel_solid_angle(y);
@@ -233,7 +234,7 @@ ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, En
         if (l > threshold) bright.push_back({-l, {x, y}});
       }
     std::sort(bright.begin(), bright.end());
-    if (bright.size() > 4096) bright.resize(4096);
+    if (bright.size() > 512) bright.resize(512);
     smooth_ = residual_;
     for (const auto& [neg, xy] : bright) {
       const auto [x, y] = xy;
@@ -254,7 +255,7 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
     }
     return false;
   };
-  constexpr int kCapRings = 6, kCapAzimuths = 16;
+  constexpr int kCapRings = 4, kCapAzimuths = 12;
   const double cos_b = std::cos(cap.half_angle);
   const double omega = kTwoPi * (1.0 - cos_b);
   if (!(omega > 0.0)) return Rgb(0, 0, 0);
