@@ -130,8 +130,8 @@ class ShadowCatcher {
   // With `env_closed_form`, a point for which it returns true gets the sky's terms without
   // rays or samples: E_env_unoccluded = the texel sum of L max(0, n.w) dw over the residual
   // (the same at every point of the plane: made once), and E_env_occluded = that minus, for
-  // each cap, int L max(0, n.w) dw over the cap: the residual's spots (texels over 32x its
-  // mean luminance, at most 512, the brightest first) one by one at their texel centres, and
+  // each cap, int L max(0, n.w) dw over the cap: the residual's spots (find_spots: what texels
+  // over 32x its mean luminance hold above that level, at most 512) one by one at their texel centres, and
   // the rest by a fixed rule (Gauss-Legendre in cos theta about the axis, kCapRings rings of
   // kCapAzimuths points), read bilinearly from the level of its pyramid whose texels match
   // the rule's spacing ("split first, then fit": a rule through a spot would miss it or
@@ -167,7 +167,10 @@ class ShadowCatcher {
   EnvMap smooth_;
   std::vector<EnvMap> levels_;
   Rgb env_unoccluded_exact_{0, 0, 0};
-  Rgb cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps, std::size_t index) const;
+  // The residual's irradiance over caps[index] less the earlier caps (cos_half[j] =
+  // cos caps[j].half_angle, made once per point).
+  Rgb cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps,
+                     const std::vector<double>& cos_half, std::size_t index) const;
 };
 
 // How the catcher is used: the background seen through the plane, times the ratio.

@@ -10,6 +10,7 @@
 
 #include "ibl/error.h"
 #include "prefilter/pyramid.h"
+#include "prefilter/spots.h"
 #include "prefilter/zonal.h"
 #include "sphere/cap_moment.h"
 #include "sphere/frame.h"
@@ -219,44 +220,33 @@ ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, En
       }
     }
     env_unoccluded_exact_ = Rgb(static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2]));
-    // The spots: texels over 32x the mean luminance (solid-angle weighted), the 512 brightest
-    // (each cap visits all of them; more cost more than the rule itself).
-    double lum_sum = 0;
-    for (int y = 0; y < residual_.height(); ++y) {
-      const double omega = residual_.texel_solid_angle(y);
-      for (int x = 0; x < residual_.width(); ++x) lum_sum += luminance(residual_.at(x, y)) * omega;
-    }
-    const double threshold = 32.0 * lum_sum / (4.0 * kPi);
-    std::vector<std::pair<double, std::pair<int, int>>> bright;
-    for (int y = 0; y < residual_.height(); ++y)
-      for (int x = 0; x < residual_.width(); ++x) {
-        const double l = luminance(residual_.at(x, y));
-        if (l > threshold) bright.push_back({-l, {x, y}});
-      }
-    std::sort(bright.begin(), bright.end());
-    if (bright.size() > 512) bright.resize(512);
+    // The spots: what texels over 32x the mean luminance hold above that level, the 512
+    // brightest (each cap visits all of them; more cost more than the rule itself). The
+    // smooth rest keeps each spot texel at the level, so spots + smooth_ = residual_.
+    const SpotSplit split = find_spots(residual_, 512, 32.0);
     smooth_ = residual_;
-    for (const auto& [neg, xy] : bright) {
-      const auto [x, y] = xy;
-      spots_.push_back({residual_.texel_direction(x, y), residual_.at(x, y) * static_cast<float>(residual_.texel_solid_angle(y))});
-      smooth_.set(x, y, Rgb(0, 0, 0));
+    to_spot_free(smooth_, split.spots);
+    for (const Spot& s : split.spots) {
+      spots_.push_back({residual_.texel_direction(s.x, s.y),
+                        s.excess * static_cast<float>(residual_.texel_solid_angle(s.y))});
     }
     if (smooth_.width() % 2 == 0 && smooth_.height() % 2 == 0) levels_ = coarser_levels(smooth_, 4);
   }
 }
 
-Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps, std::size_t index) const {
+Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps,
+                                  const std::vector<double>& cos_half, std::size_t index) const {
   const BlockedCap& cap = caps[index];
   // Where caps overlap, the overlap belongs to the first of them: a direction in an earlier
   // cap is skipped here.
   const auto in_earlier = [&](const Vec3& w) {
     for (std::size_t j = 0; j < index; ++j) {
-      if (w.dot(caps[j].axis) >= std::cos(caps[j].half_angle)) return true;
+      if (w.dot(caps[j].axis) >= cos_half[j]) return true;
     }
     return false;
   };
   constexpr int kCapRings = 4, kCapAzimuths = 12;
-  const double cos_b = std::cos(cap.half_angle);
+  const double cos_b = cos_half[index];
   const double omega = kTwoPi * (1.0 - cos_b);
   if (!(omega > 0.0)) return Rgb(0, 0, 0);
   // The level whose texel is about the rule's spacing, sqrt(omega / points): finer levels
@@ -335,11 +325,14 @@ CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) cons
 
   EnvIrradiance env;
   thread_local std::vector<BlockedCap> caps;
+  thread_local std::vector<double> cos_half;
   caps.clear();
   if (env_closed_form_ && !residual_.empty() && env_closed_form_(p, &caps)) {
     env.unoccluded = env_unoccluded_exact_;
+    cos_half.clear();
+    for (const BlockedCap& cap : caps) cos_half.push_back(std::cos(cap.half_angle));
     Rgb cut(0, 0, 0);
-    for (std::size_t i = 0; i < caps.size(); ++i) cut += cap_irradiance(n, caps, i);
+    for (std::size_t i = 0; i < caps.size(); ++i) cut += cap_irradiance(n, caps, cos_half, i);
     for (int k = 0; k < 3; ++k) env.occluded[k] = std::max(0.0f, env.unoccluded[k] - cut[k]);
   } else {
     env = environment_irradiance(p, n, residual_, sampler_, occluded_, settings_.occlusion_distance,
