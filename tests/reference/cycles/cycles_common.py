@@ -254,3 +254,16 @@ def ratio_error(got_ratio, ref_ratio, mask):
     """Mean over the mask and the channels of |ratio - ratio_ref|; and the signed mean."""
     d = got_ratio[mask] - ref_ratio[mask]
     return float(np.mean(np.abs(d))), float(np.mean(d))
+
+
+def finish(out, results, t0, failures, what):
+    """Writes results.json in `out`, prints the total time and the failures (each named by
+    `what`, e.g. "check(s) failed"); returns the process's exit status."""
+    path = os.path.join(out, "results.json")
+    with open(path, "w") as f:
+        json.dump(results, f, indent=1)
+    print(f"total {time.monotonic() - t0:.1f} s; results in {path}")
+    if failures:
+        print(f"{len(failures)} {what}: " + "; ".join(failures))
+        return 1
+    return 0

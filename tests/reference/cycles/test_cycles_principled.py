@@ -151,14 +151,7 @@ def main():
             if not ok:
                 failures.append(f"{label} {o['name']}")
         results[label] = r
-    with open(os.path.join(out, "results.json"), "w") as f:
-        json.dump(results, f, indent=1)
-    print(f"total {time.monotonic() - t0:.1f} s; results in {os.path.join(out, 'results.json')}")
-    if failures:
-        print(f"{len(failures)} sphere(s) over their limit: " + "; ".join(failures))
-        return 1
-    return 0
-
+    return cc.finish(out, results, t0, failures, "sphere(s) over their limit")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -169,14 +169,7 @@ def main():
               " (no inter-reflection)", m_plain < MIRROR_PLAIN_MAX, f"{100 * m_plain:.2f}%")
         f_plain = r["plain"]["floor_vs_black"][0]
         check(f"{label}: floor shadow ratio within {FLOOR_MAX:g} (mean |d|)", f_plain < FLOOR_MAX, f"{f_plain:.4f}")
-    with open(os.path.join(out, "results.json"), "w") as f:
-        json.dump(results, f, indent=1)
-    print(f"total {time.monotonic() - t0:.1f} s; results in {os.path.join(out, 'results.json')}")
-    if failures:
-        print(f"{len(failures)} check(s) failed: " + "; ".join(failures))
-        return 1
-    return 0
-
+    return cc.finish(out, results, t0, failures, "check(s) failed")
 
 if __name__ == "__main__":
     sys.exit(main())
