@@ -73,5 +73,69 @@ TEST(CapMoment, ContainedAndDisjointCaps) {
   EXPECT_EQ(lens_moment(z, 0.0, z, 0.5).length(), 0.0);  // a point has no area
 }
 
+// The solid angle of A n B by the same grid.
+double brute_lens_area(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
+  double sum = 0;
+  const double cos_a = std::cos(a), cos_b = std::cos(b);
+  const double dz = 2.0 / n, dphi = kPi / n;
+  for (int i = 0; i < n; ++i) {
+    const double z = -1 + (i + 0.5) * dz, r = std::sqrt(1 - z * z);
+    for (int j = 0; j < 2 * n; ++j) {
+      const double phi = (j + 0.5) * dphi;
+      const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
+      if (w.dot(ca) >= cos_a && w.dot(cb) >= cos_b) sum += dz * dphi;
+    }
+  }
+  return sum;
+}
+
+// Two disks of radii r1, r2 whose centres are d apart, in the plane (the lens of two small
+// caps up to their spherical excess, a relative O(a^2)).
+double planar_lens_area(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0;
+  if (d <= std::abs(r1 - r2)) return kPi * std::min(r1, r2) * std::min(r1, r2);
+  const double x = (d * d + r1 * r1 - r2 * r2) / (2 * d);  // the chord's distance from centre 1
+  return r1 * r1 * std::acos(x / r1) - x * std::sqrt(r1 * r1 - x * x) +
+         r2 * r2 * std::acos((d - x) / r2) - (d - x) * std::sqrt(r2 * r2 - (d - x) * (d - x));
+}
+
+TEST(CapMoment, LensSolidAngleAgainstBruteForce) {
+  Pcg32 rng(11);
+  int overlapping = 0;
+  for (int k = 0; k < 24; ++k) {
+    const Vec3 ca = random_unit(rng);
+    const double a = 0.05 + 0.6 * rng.next_double(), b = 0.05 + 0.6 * rng.next_double();
+    const Vec3 off = random_unit(rng);
+    const Vec3 side = (off - ca * off.dot(ca)).normalized();
+    const double g = 1.2 * (a + b) * rng.next_double();
+    const Vec3 cb = ca * std::cos(g) + side * std::sin(g);
+    const double want = brute_lens_area(ca, a, cb, b, 1200);
+    const double got = lens_solid_angle(ca, a, cb, b);
+    if (want > 0) ++overlapping;
+    EXPECT_NEAR(got, want, 3e-4 + 2e-3 * want) << "a " << a << " b " << b << " g " << g;
+    EXPECT_NEAR(lens_solid_angle(cb, b, ca, a), got, 1e-12);
+    // Never more than either cap, and the moment's length never more than the area.
+    EXPECT_LE(got, std::min(cap_solid_angle(a), cap_solid_angle(b)) + 1e-15);
+    EXPECT_LE(lens_moment(ca, a, cb, b).length(), got + 1e-12);
+  }
+  EXPECT_GT(overlapping, 12);
+}
+
+TEST(CapMoment, TinyLensesAreThePlaneDisksOverlap) {
+  // A texel (0.2 degrees) against a pixel's footprint (0.05 to 0.6 degrees), the sizes the
+  // tracer's footprints meet: no cancellation in the closed form.
+  const Vec3 ca = Vec3(0.2, 0.7, -0.4).normalized();
+  const Vec3 side = Vec3(1, 0, 0).cross(ca).normalized();
+  const double a = 0.0035;
+  for (double b : {0.0009, 0.004, 0.01}) {
+    for (double f : {0.0, 0.3, 0.7, 0.95, 1.1}) {
+      const double g = f * (a + b);
+      const Vec3 cb = ca * std::cos(g) + side * std::sin(g);
+      const double want = planar_lens_area(a, b, g);
+      EXPECT_NEAR(lens_solid_angle(ca, a, cb, b), want, 1e-4 * want + 1e-14) << "b " << b << " f " << f;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ibl
