@@ -16,7 +16,7 @@ set(IBL_CORE_LIGHT     light/sun_grid.cpp light/sun_background.cpp light/sun_reg
                        light/hybrid.cpp light/occlusion.cpp light/shadow_catcher.cpp light/sky.cpp)
 set(IBL_CORE_RENDER    render/display.cpp render/scene.cpp render/scene_file.cpp render/shape.cpp
                        render/mesh.cpp
-                       render/mandelbulb.cpp render/principled.cpp render/sphere_occluders.cpp render/tracer.cpp
+                       render/mandelbulb.cpp render/footprint.cpp render/principled.cpp render/sphere_occluders.cpp render/tracer.cpp
                        render/reference_tracer.cpp)
 set(IBL_CORE_EXPORT    export/pov_export.cpp export/blender_export.cpp)
 

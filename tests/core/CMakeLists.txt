@@ -15,7 +15,8 @@ set(CORE_TEST_SOURCES
   light/sun_test.cpp light/median_cut_test.cpp light/hybrid_test.cpp light/occlusion_test.cpp
   light/shadow_catcher_test.cpp light/sky_test.cpp
   render/shape_test.cpp render/mesh_test.cpp render/scene_file_test.cpp render/tracer_test.cpp
-  render/stability_test.cpp render/principled_test.cpp render/sphere_occluders_test.cpp)
+  render/stability_test.cpp render/principled_test.cpp render/sphere_occluders_test.cpp
+  render/footprint_test.cpp)
 set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_data_test.cpp render/principled_data_test.cpp
   light/light_data_test.cpp)
 

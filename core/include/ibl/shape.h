@@ -22,6 +22,10 @@ struct SurfaceHit {
   // cannot hit the same surface again at t ~ 0: a few ulps of the position for analytic
   // shapes, a few times the hit threshold for a sphere-traced fractal.
   double offset = 0;
+  // The surface's curvature at the hit (1 / R for a sphere: > 0 where it bulges toward the
+  // ray, < 0 seen from inside), for the ray cones of render/footprint.h; 0 for planes and
+  // boxes, and for meshes and the Mandelbulb, whose footprints are then not widened.
+  double curvature = 0;
 };
 
 // Axis-aligned bounds of a shape (for the scene's culling and the BVH of meshes).

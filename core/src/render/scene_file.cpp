@@ -281,6 +281,7 @@ void read_render(Reader& top, const std::string& origin, RenderSettings& s) {
   s.secondary_rays = r.boolean("secondary_rays", s.secondary_rays);
   s.secondary_samples = r.integer("secondary_samples", s.secondary_samples);
   s.bent_normals = r.boolean("bent_normals", s.bent_normals);
+  s.footprints = r.boolean("footprints", s.footprints);
   s.specular_clamp = r.number_or_inf("specular_clamp", s.specular_clamp);
   s.tonemap_before_average = r.boolean("tonemap_before_average", s.tonemap_before_average);
   try {

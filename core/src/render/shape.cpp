@@ -75,6 +75,7 @@ bool SphereShape::intersect(const Ray& ray, double t_min, double t_max, SurfaceH
   hit->t = t;
   hit->normal = facing((p - sphere_.center) / sphere_.radius, ray.direction).normalized();
   hit->offset = position_offset(p) + 1e-12 * sphere_.radius;
+  hit->curvature = (t == t0 ? 1.0 : -1.0) / sphere_.radius;
   return true;
 }
 

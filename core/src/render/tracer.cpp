@@ -12,9 +12,11 @@
 #include "ibl/ggx.h"
 #include "prefilter/ggx_kernel.h"
 #include "render/display.h"
+#include "render/footprint.h"
 #include "render/principled.h"
 #include "render/sphere_occluders.h"
 #include "ibl/error.h"
+#include "sphere/frame.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
 #include "ibl/shadow_catcher.h"
@@ -148,6 +150,7 @@ class Shader {
       }
       if (m.is_principled() && !dfg_) dfg_ = &shared_dfg_table();
     }
+    if (settings_.footprints) footprint_.emplace(lighting.background, lighting.residual);
   }
 
   // The map frame is the world rotated by -rotation about +Z.
@@ -158,15 +161,28 @@ class Shader {
     return Vec3(cos_rot_ * m.x - sin_rot_ * m.y, sin_rot_ * m.x + cos_rot_ * m.y, m.z);
   }
   Rgb background(const Vec3& w) const { return lighting_.background.lookup(to_map(w)) * intensity_; }
+  // The background's mean over the cone of half-angle a about w (render/footprint.h).
+  Rgb background(const Vec3& w, double a) const {
+    return footprint_ ? footprint_->mean(to_map(w), a) * intensity_ : background(w);
+  }
+  // Its mean over the reflected footprint f about r, `along` its long side.
+  Rgb background(const Vec3& r, const Vec3& along, const ReflectedFootprint& f) const {
+    return footprint_ ? footprint_->mean(to_map(r), to_map(along), f) * intensity_ : background(r);
+  }
   Rgb residual(const Vec3& w) const { return lighting_.residual.lookup(to_map(w)) * intensity_; }
   Rgb diffuse(const Vec3& n) const { return lighting_.diffuse.lookup(to_map(n)) * intensity_; }
 
   // The radiance toward -incoming of the surface hit at p. depth 0 is a camera ray's hit;
-  // at depth 1 (a secondary hit) there is no further bounce and one sun ray.
+  // at depth 1 (a secondary hit) there is no further bounce and one sun ray. `spread` is the
+  // camera ray's cone (render/footprint.h; 0: none): its reflection's half-angle widens the
+  // mirror's lookup and the sun's highlight.
   Rgb shade(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material, int depth,
-            std::uint32_t seed) const {
+            std::uint32_t seed, double spread = 0) const {
     const Material& m = scene_.materials[material];
-    if (m.is_principled()) return shade_principled(p, hit, incoming, material, depth, seed);
+    const ReflectedFootprint fp = spread > 0 ? reflected_footprint(spread, spread * hit.t, hit.curvature,
+                                                                    -incoming.dot(hit.normal))
+                                             : ReflectedFootprint{};
+    if (m.is_principled()) return shade_principled(p, hit, incoming, material, depth, seed, fp);
     const Vec3& n = hit.normal;
     const Vec3 r = reflect(incoming, n).normalized();
     const Vec3 origin = p + n * hit.offset;
@@ -179,7 +195,7 @@ class Shader {
     if (m.mix > 0) {
       Rgb sm;
       if (m.is_mirror()) {
-        sm = mirror_light(origin, r, bounce, seed);
+        sm = mirror_light(origin, n, r, bounce, seed, fp);
       } else {
         sm = glossy_[material]->lookup(to_map(r)) * intensity_;
         if (bounce) {
@@ -203,13 +219,17 @@ class Shader {
       const int ns = depth == 0 ? settings_.sun_samples : 1;
       double dsum = 0, ssum = 0;
       const bool glossy = m.mix > 0 && !m.is_mirror();
-      const double norm = (m.exponent + 1.0) / kTwoPi;
+      // The footprint (per-axis variance V) widens the lobe (per-axis variance 1 / n) as the
+      // convolution of the two: 1 / n' = 1 / n + V (the lobe's own prefiltering, as
+      // Kaplanyan et al. 2016 add a pixel's normal variance to the roughness).
+      const double exponent = glossy ? 1.0 / (1.0 / m.exponent + fp.variance()) : m.exponent;
+      const double norm = (exponent + 1.0) / kTwoPi;
       for (int i = 0; i < ns; ++i) {
         const Vec3 w = sun_sample(i, seed);
         const double cn = n.dot(w);
         if (cn <= 0) continue;  // below the surface: the surface itself blocks it
         const double cr = glossy ? r.dot(w) : 0.0;
-        const double lobe = (glossy && cr > 0) ? norm * std::pow(cr, m.exponent) : 0.0;
+        const double lobe = (glossy && cr > 0) ? norm * std::pow(cr, exponent) : 0.0;
         if (m.mix == 1 && lobe == 0) continue;
         if (scene_.occluded(Ray{origin, w}, 0, kInf)) continue;
         dsum += cn;
@@ -229,7 +249,7 @@ class Shader {
   // own kernel around the fetch direction (sample_ggx_reflection with n = v = d, pdf D / 4)
   // and weighted by kernel / pdf, so that unblocked directions cancel in expectation.
   Rgb shade_principled(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material,
-                       int depth, std::uint32_t seed) const {
+                       int depth, std::uint32_t seed, const ReflectedFootprint& fp) const {
     const Material& m = scene_.materials[material];
     const Vec3& n = hit.normal;
     const Vec3 v = incoming * -1.0;
@@ -242,7 +262,7 @@ class Shader {
 
     if (m.has_diffuse()) d = mul(pp.diffuse_weight, diffuse_light(n, origin, depth, seed));
     if (pp.mirror) {
-      sm = mirror_light(origin, r, bounce, seed);
+      sm = mirror_light(origin, n, r, bounce, seed, fp);
     } else {
       const Vec3 f = frostbite_direction(n, r, pp.alpha);
       sm = glossy_[material]->lookup(to_map(f)) * intensity_;
@@ -272,11 +292,17 @@ class Shader {
       const int ns = depth == 0 ? settings_.sun_samples : 1;
       double dsum = 0;
       Rgb ssum(0, 0, 0);
+      // The footprint widens the sun's GGX highlight: its per-axis variance V in the reflected
+      // direction is V / 4 in the half vector's slope, which Beckmann-like lobes hold as
+      // alpha^2 / 2 (Kaplanyan et al. 2016): alpha'^2 = alpha^2 + V / 2. W_d and S stay the
+      // material's.
+      PrincipledPoint sun_pp = pp;
+      if (!pp.mirror) sun_pp.alpha = std::sqrt(pp.alpha * pp.alpha + 0.5 * fp.variance());
       for (int i = 0; i < ns; ++i) {
         const Vec3 w = sun_sample(i, seed);
         const double cn = n.dot(w);
         if (cn <= 0) continue;
-        const Rgb f = principled_eval(pp, n, v, w);
+        const Rgb f = principled_eval(sun_pp, n, v, w);
         if (f.x <= 0 && f.y <= 0 && f.z <= 0) continue;
         if (scene_.occluded(Ray{origin, w}, 0, kInf)) continue;
         dsum += cn;
@@ -318,11 +344,19 @@ class Shader {
     return diffuse(n);
   }
 
-  // A mirror's light along r: the traced ray's hit with secondary rays, else the input map.
-  Rgb mirror_light(const Vec3& origin, const Vec3& r, bool bounce, std::uint32_t seed) const {
+  // A mirror's light along r (normal n): the traced ray's hit with secondary rays, else the
+  // input map (its mean over the reflected footprint fp, whose long side lies in the plane of
+  // n and r).
+  Rgb mirror_light(const Vec3& origin, const Vec3& n, const Vec3& r, bool bounce, std::uint32_t seed,
+                   const ReflectedFootprint& fp) const {
     std::optional<Rgb> l;
     if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
-    return l ? *l : background(r);
+    if (l) return *l;
+    if (!(fp.across > 0)) return background(r);
+    Vec3 along = n - r * n.dot(r);
+    const double len = along.length();
+    along = len > 1e-12 ? along * (1.0 / len) : make_frame(r).t;
+    return background(r, along, fp);
   }
 
   // The i-th direction uniform in the sun's cone (pdf 1 / (2pi extent)).
@@ -358,6 +392,7 @@ class Shader {
   std::vector<const EnvMap*> glossy_;  // per material: its Phong or GGX map
   std::vector<GgxKernel> kernels_;     // per material: the GGX map's kernel (alpha 1 if none)
   const DfgTable* dfg_ = nullptr;      // when some object is Principled
+  std::optional<FootprintLookup> footprint_;  // with settings.footprints
 };
 
 // The floor's ratio, in the world frame: the catcher works in the map frame (its residual
@@ -471,6 +506,16 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
 
   const Camera& cam = scene.camera;
   const CatcherCamera cc = catcher_camera(cam);
+  // The ray cones' spread (render/footprint.h): a pixel's angle at the image centre,
+  // 2 tan(fov / 2) / height, or a stratum's (over sqrt(gx gy)) when the samples are spread
+  // over the pixel; off the centre the pixel subtends s^2 cos^3 of the angle to the axis, so
+  // its width goes as cos^1.5. With footprints the samples sit at their strata's centres:
+  // the footprint filters what a jitter inside the stratum would, and a jittered footprint
+  // would be the box filter twice (a tent two pixels wide) with the jitter's noise.
+  const double pixel_angle = rs.footprints ? 2.0 * std::tan(0.5 * cam.vertical_fov) / cam.height /
+                                                 (rs.jitter ? std::sqrt(double(gx * gy)) : 1.0)
+                                           : 0.0;
+  const Vec3 forward = (cam.look_at - cam.position).normalized();
 
   RenderResult out;
   out.width = cam.width;
@@ -491,17 +536,21 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
         Pcg32 rng(pseed);
         Rgb sum(0, 0, 0), display_sum(0, 0, 0);
         for (int i = 0; i < spp; ++i) {
-          const Vec2 jitter = rs.jitter ? stratified_2d(i, gx, gy, rng) : Vec2(0.5, 0.5);
+          const Vec2 jitter = !rs.jitter      ? Vec2(0.5, 0.5)
+                              : rs.footprints ? Vec2((i % gx + 0.5) / gx, (i / gx + 0.5) / gy)
+                                              : stratified_2d(i, gx, gy, rng);
           const std::uint32_t sseed = point_seed(pseed, static_cast<std::uint64_t>(i) + 1);
           const Vec3 dir = camera_ray(cc, x + jitter.x, y + jitter.y).normalized();
           const Ray ray{cam.position, dir};
           SurfaceHit hit;
           int obj = -1;
           Rgb c;
+          const double cos_axis = std::max(0.0, dir.dot(forward));
+          const double spread = pixel_angle * cos_axis * std::sqrt(cos_axis);
           if (scene.intersect(ray, 0, Shader::kInf, &hit, &obj)) {
-            c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed);
+            c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed, spread);
           } else {
-            c = shader.background(dir);
+            c = spread > 0 ? shader.background(dir, cone_half_angle(spread)) : shader.background(dir);
             if (floor_on && dir.z < 0 && cam.position.z > floor_z) {
               const double t = (floor_z - cam.position.z) / dir.z;
               Vec3 p = cam.position + dir * t;

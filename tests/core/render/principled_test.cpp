@@ -133,6 +133,7 @@ TEST(Principled, MirrorIsTheMapAtRTimesTheAlbedo) {
   const Material m = principled(Rgb(0.9f, 0.7f, 0.4f), 1, 0.01);
   Scene s = sphere_scene(m, 16);
   s.environment.split_sun = false;
+  s.render.footprints = false;  // the map at r itself, not its mean over the pixel's cone
   const Lighting light = prepare_lighting(map, s);
   EXPECT_TRUE(light.ggx.empty());
   EXPECT_TRUE(light.diffuse.empty());

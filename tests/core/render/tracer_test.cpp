@@ -72,6 +72,7 @@ TEST(Tracer, MirrorReflectsTheMapTexelExactly) {
   s.environment.rotation = 0.7;
   s.environment.intensity = 2.0;
   s.environment.split_sun = false;
+  s.render.footprints = false;  // the map at r itself, not its mean over the pixel's cone
   const Lighting light = prepare_lighting(map, s);
   const RenderResult r = render(s, light);
   const double c = std::cos(0.7), sn = std::sin(0.7);
@@ -176,6 +177,7 @@ TEST(Tracer, ConvexSceneMatchesABruteForcePathTracedReference) {
   Scene s = sphere_scene(m, 16);
   s.render.sun_samples = 256;
   s.render.tolerance = 0.005;
+  s.render.footprints = false;  // the reference is the pixel centre's, not the pixel's mean
   const Lighting light = prepare_lighting(sky, s);
   ASSERT_TRUE(light.has_sun);
   const RenderResult r = render(s, light);

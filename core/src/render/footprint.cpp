@@ -1,0 +1,83 @@
+#include "render/footprint.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "prefilter/pyramid.h"
+#include "sphere/cap_moment.h"
+
+namespace ibl {
+
+ReflectedFootprint reflected_footprint(double spread, double width, double curvature, double cos_theta) {
+  const double c = std::clamp(cos_theta, 1e-3, 1.0);
+  ReflectedFootprint f;
+  f.along = std::abs(spread + 2.0 * curvature * width / c);
+  f.across = std::abs(spread + 2.0 * curvature * width * c);
+  return f;
+}
+
+double cone_half_angle(double spread) { return spread / std::sqrt(kPi); }
+
+FootprintLookup::FootprintLookup(const EnvMap& background, const EnvMap& residual)
+    : background_(background), residual_(residual) {
+  if (residual.empty()) return;
+  texel_angle_ = kPi / residual.height();
+  if (residual.width() % 2 == 0 && residual.height() % 2 == 0) levels_ = coarser_levels(residual, 4);
+  if (&background == &residual || background.width() != residual.width() ||
+      background.height() != residual.height()) {
+    return;
+  }
+  for (int y = 0; y < residual.height(); ++y) {
+    const double omega = residual.texel_solid_angle(y);
+    const double radius = 2.0 * std::asin(std::min(1.0, std::sqrt(omega / (4.0 * kPi))));
+    for (int x = 0; x < residual.width(); ++x) {
+      const Rgb d = background.at(x, y) - residual.at(x, y);
+      if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) continue;
+      sun_.push_back({residual.texel_direction(x, y), radius, d});
+      max_sun_radius_ = std::max(max_sun_radius_, radius);
+    }
+  }
+}
+
+Rgb FootprintLookup::mean(const Vec3& w, double half_angle) const {
+  if (residual_.empty() || !(2.0 * half_angle > texel_angle_)) return background_.lookup(w);
+  half_angle = std::min(half_angle, 0.5 * kPi);  // lens_solid_angle's domain; blurred anyway
+  // The residual: level l has texels of 2^l texel_angle_; l = log2(diameter / texel_angle_).
+  const double l = std::min(std::log2(2.0 * half_angle / texel_angle_), static_cast<double>(levels_.size()));
+  const int l0 = static_cast<int>(std::floor(l));
+  const auto level = [&](int k) -> const EnvMap& { return k == 0 ? residual_ : levels_[static_cast<std::size_t>(k - 1)]; };
+  Rgb out = level(l0).lookup(w);
+  const double f = l - l0;
+  if (f > 0 && l0 + 1 <= static_cast<int>(levels_.size())) {
+    out = out * static_cast<float>(1.0 - f) + level(l0 + 1).lookup(w) * static_cast<float>(f);
+  }
+  if (!sun_.empty()) {
+    const double cone = cap_solid_angle(half_angle);
+    const double cos_reach = std::cos(std::min(kPi, half_angle + max_sun_radius_));
+    double sum[3] = {0, 0, 0};
+    for (const SunTexel& t : sun_) {
+      if (t.direction.dot(w) < cos_reach) continue;
+      const double overlap = lens_solid_angle(w, half_angle, t.direction, t.radius);
+      if (overlap <= 0.0) continue;
+      for (int k = 0; k < 3; ++k) sum[k] += t.excess[k] * overlap;
+    }
+    for (int k = 0; k < 3; ++k) out[k] += static_cast<float>(sum[k] / cone);
+  }
+  return out;
+}
+
+Rgb FootprintLookup::mean(const Vec3& w, const Vec3& along, const ReflectedFootprint& f) const {
+  if (!(f.across > 0.0) || !(f.along > 0.0)) return background_.lookup(w);
+  const int m = std::clamp(static_cast<int>(std::ceil(f.along / f.across - 1e-9)), 1, kMaxProbes);
+  const double side = f.along / m;
+  const double a = cone_half_angle(std::sqrt(side * f.across));
+  if (m == 1) return mean(w, a);
+  Rgb sum(0, 0, 0);
+  for (int i = 0; i < m; ++i) {
+    const double u = (i + 0.5) * side - 0.5 * f.along;  // the square's centre, along its length
+    sum += mean((w * std::cos(u) + along * std::sin(u)).normalized(), a);
+  }
+  return sum * static_cast<float>(1.0 / m);
+}
+
+}  // namespace ibl
