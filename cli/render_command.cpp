@@ -1,6 +1,12 @@
 // `ibl render SCENE -o OUT`: the standalone tracer. Writes OUT.exr (linear) and OUT.png
-// (tonemapped sRGB).
+// (tonemapped sRGB); with --turntable N, the frames OUT_0000.png ... of the environment turned
+// a full circle and, where ffmpeg is installed, OUT.mp4.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -33,6 +39,8 @@ struct RenderArgs {
   std::string maps;
   bool force = false;
   bool verify = false;
+  int turntable = 0;
+  int fps = 24;
   double max_work = ibl::kDefaultMaxRenderWork;
   std::int64_t max_pixels = ibl::kDefaultMaxPixels;
 };
@@ -101,6 +109,70 @@ ibl::Lighting lighting_for(const ibl::Scene& scene, const RenderArgs& a, const s
   return lighting;
 }
 
+extern "C" char** environ;
+
+// Runs argv[0] found on PATH with `argv`, waits; its exit status, or -1 if it could not start.
+int run_program(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& s : args) argv.push_back(const_cast<char*>(s.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string frame_name(const std::string& stem, int k) {
+  std::string digits = std::to_string(k);
+  if (digits.size() < 4) digits.insert(0, 4 - digits.size(), '0');
+  return stem + "_" + digits + ".png";
+}
+
+// The turntable: the lighting (sun split and maps) made once, the environment's rotation
+// stepped by 360 / N degrees a frame (applied at lookup: the maps stay in the map's frame), the
+// frames written together, then the video made from them.
+void run_turntable(const RenderArgs& a, ibl::Scene scene, const ibl::Lighting& lighting, const std::string& stem,
+                   std::chrono::steady_clock::time_point start) {
+  const int n = a.turntable;
+  const double base = scene.environment.rotation;
+  OutputSet outputs(a.force);
+  double render_seconds = 0;
+  {
+    ProgressBar bar("turntable");
+    const ibl::ProgressFn outer = bar.callback();
+    for (int k = 0; k < n; ++k) {
+      scene.environment.rotation = base + 2.0 * ibl::kPi * k / n;
+      const ibl::ProgressFn frame = [&outer, k, n](double f) { return !outer || outer((k + f) / n); };
+      const ibl::RenderResult r = ibl::render(scene, lighting, frame);
+      render_seconds += r.seconds;
+      outputs.add_png(frame_name(stem, k), r.width, r.height, r.display);
+    }
+  }
+  outputs.commit();
+  std::printf("rendered %d frames of %dx%d, %d samples/pixel, in %.2f s (%.3f s a frame; lighting %.2f s, once)\n"
+              "wrote %s ... %s\n",
+              n, scene.camera.width, scene.camera.height, scene.render.samples, render_seconds, render_seconds / n,
+              lighting.seconds, frame_name(stem, 0).c_str(), frame_name(stem, n - 1).c_str());
+  // The video: H.264 in yuv420p (what players and browsers take), its sides padded to even.
+  const std::string mp4 = stem + ".mp4";
+  const std::string tmp = stem + ".partial.mp4";
+  const int rc = run_program({"ffmpeg", "-nostdin", "-loglevel", "error", "-y", "-framerate", std::to_string(a.fps), "-start_number", "0",
+                              "-i", stem + "_%04d.png", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf",
+                              "pad=ceil(iw/2)*2:ceil(ih/2)*2", tmp});
+  if (rc != 0) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw ibl::Error(ibl::ErrorCode::kWriteFailed,
+                     "'" + mp4 + "': " + (rc < 0 ? std::string("ffmpeg could not be run (is it installed?)")
+                                                 : "ffmpeg failed with status " + std::to_string(rc)) +
+                         "; the frames are written");
+  }
+  fs::rename(tmp, mp4);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s (%d fps); total %.2f s\n", mp4.c_str(), a.fps, total);
+}
+
 void run_render(const RenderArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   ibl::Scene scene = ibl::load_scene(a.scene);
@@ -122,7 +194,13 @@ void run_render(const RenderArgs& a) {
   }
   const std::string stem = output_stem(a.output);
   const std::string exr = stem + ".exr", png = stem + ".png";
-  refuse_existing({exr, png}, a.force);
+  if (a.turntable > 0) {
+    std::vector<std::string> names{stem + ".mp4"};
+    for (int k = 0; k < a.turntable; ++k) names.push_back(frame_name(stem, k));
+    refuse_existing(names, a.force);
+  } else {
+    refuse_existing({exr, png}, a.force);
+  }
   {
     const fs::path folder = fs::path(exr).has_parent_path() ? fs::path(exr).parent_path() : fs::path(".");
     if (!fs::is_directory(folder)) {
@@ -146,6 +224,10 @@ void run_render(const RenderArgs& a) {
                 r.width, r.height, r.seconds);
     if (r.verified) std::printf("  error mean %.3f%% max %.3f%% of peak", 100 * r.measured_mean, 100 * r.measured_max);
     std::printf("\n");
+  }
+  if (a.turntable > 0) {
+    run_turntable(a, scene, lighting, stem, start);
+    return;
   }
   ibl::RenderResult result;
   {
@@ -191,6 +273,10 @@ void add_render_command(CLI::App& app) {
                   "Folder of prefiltered maps: reused when made from the same input, else made and written there");
   cmd->add_flag("--verify", args->verify, "Measure each prefiltered map's error against the exact sum (slower)");
   cmd->add_flag("--force", args->force, "Replace existing output files");
+  cmd->add_option("--turntable", args->turntable,
+                  "Render N frames with the environment turned a full circle: NAME_0000.png ... and NAME.mp4 (ffmpeg)")
+      ->check(CLI::Range(2, 3600));
+  cmd->add_option("--fps", args->fps, "The turntable video's frame rate")->default_val(args->fps)->check(CLI::Range(1, 120));
   cmd->callback([args] { run_render(*args); });
 }
 

@@ -7,6 +7,7 @@ set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
+# ffmpeg: the turntable video of `ibl render --turntable`.
 # Mesa (libgl1-mesa-dri, libegl-mesa0): EEVEE renders on the CPU through llvmpipe and
 # surfaceless EGL, with no window and no GPU (tests/addon/blender_eevee_checks.py).
 # clang and libclang-rt-14-dev (only recommended by clang, so named): libFuzzer and the
@@ -16,7 +17,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3-numpy python3-openimageio python3-matplotlib
-  blender blender-data povray xvfb xauth
+  blender blender-data povray xvfb xauth ffmpeg
   python3-venv python3-requests python3-zstandard cython3
   libgl1-mesa-dri libegl1 libegl-mesa0 libgbm1
   clang libclang-rt-14-dev

@@ -105,7 +105,41 @@ def main():
         f.check(problem is None and rc == 1, f"{name}: clean failure, rc {rc} {problem}")
         f.check(expect[name] in se, f"{name}: message names the problem: {se.strip()}")
         f.check(not os.path.exists(os.path.join(a.scratch, "bad.exr")), f"{name}: no output written")
+    turntable(a, f, scene)
     return f.finish("ibl render")
+
+
+def turntable(a, f, scene):
+    """--turntable 3: three frames at rotations 0, 120 and 240 degrees, each the same picture
+    as a plain render of the scene turned that far (the lighting is made once and turned at
+    lookup; the plain render splits and prefilters the turned scene's map itself), and the
+    MP4 made of them."""
+    out = os.path.join(a.scratch, "spin")
+    rc, so, se, problem = run_ibl(a.ibl, ["render", scene, "-o", out, "--preview", "--turntable", "3"])
+    f.check(problem is None and rc == 0, f"turntable ran: rc {rc} {problem} {se}")
+    f.check("rendered 3 frames" in so, f"turntable reports its frames: {so}")
+    example = json.load(open(scene))
+    for k in range(3):
+        frame = f"{out}_{k:04d}.png"
+        if not os.path.exists(frame):
+            f.check(False, f"turntable frame {frame} written")
+            continue
+        turned = json.loads(json.dumps(example))
+        turned["environment"]["rotation"] = example["environment"].get("rotation", 0) + 120 * k
+        path = os.path.join(a.scratch, f"turned_{k}.json")
+        with open(path, "w") as fh:
+            json.dump(turned, fh)
+        single = os.path.join(a.scratch, f"turned_{k}")
+        rc, so2, se2, problem = run_ibl(a.ibl, ["render", path, "-o", single, "--preview"])
+        f.check(rc == 0, f"plain render at {120 * k} degrees: {se2}")
+        got, want = read(frame), read(single + ".png")
+        diff = float(np.max(np.abs(got - want))) if got.shape == want.shape else float("inf")
+        f.check(diff == 0, f"frame {k} is the plain render at {120 * k} degrees: max |diff| {diff}")
+    mp4 = out + ".mp4"
+    f.check(os.path.exists(mp4) and os.path.getsize(mp4) > 1000, f"turntable video written: {mp4}")
+    # Its frames are refused, like any output, without --force.
+    rc, so, se, problem = run_ibl(a.ibl, ["render", scene, "-o", out, "--preview", "--turntable", "3"])
+    f.check(rc == 1 and "exists" in se, f"turntable refuses to overwrite its frames: rc {rc} {se}")
 
 
 if __name__ == "__main__":
