@@ -142,7 +142,12 @@ class ShadowCatcher {
 
   // p is projected onto the plane first. `seed` picks the sample points (ratio_map uses
   // point_seed(settings.seed, index)).
-  CatcherSample evaluate(const Vec3& p, std::uint32_t seed) const;
+  //
+  // With `env`, the sky's terms are taken from it instead (environment_closed_form's result
+  // at a nearby point: the tracer's sub-pixel samples share one per pixel).
+  CatcherSample evaluate(const Vec3& p, std::uint32_t seed, const EnvIrradiance* env = nullptr) const;
+  // The sky's terms at p by env_closed_form, if it applies there (else false, *env untouched).
+  bool environment_closed_form(const Vec3& p, EnvIrradiance* env) const;
   Rgb ratio(const Vec3& p, std::uint32_t seed) const { return evaluate(p, seed).ratio; }
 
   const CatcherPlane& plane() const { return plane_; }  // normal normalised

@@ -265,6 +265,20 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
     map = &level;
   }
   static const GaussLegendreRule rule = gauss_legendre(kCapRings, 0.0, 1.0);
+  // The azimuths' cosines and sines, the same for every cap (the rule is fixed): rings of
+  // even and odd index, the odd ones turned by half a step.
+  struct Azimuths {
+    double c[2][kCapAzimuths], s[2][kCapAzimuths];
+    Azimuths() {
+      for (int odd = 0; odd < 2; ++odd)
+        for (int j = 0; j < kCapAzimuths; ++j) {
+          const double phi = kTwoPi * (j + 0.5 * odd) / kCapAzimuths;
+          c[odd][j] = std::cos(phi);
+          s[odd][j] = std::sin(phi);
+        }
+    }
+  };
+  static const Azimuths az;
   const Frame f = make_frame(cap.axis);
   for (int i = 0; i < kCapRings; ++i) {
     const double u = cos_b + (1.0 - cos_b) * rule.nodes[static_cast<std::size_t>(i)];
@@ -272,8 +286,7 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
     const double w_ring = rule.weights[static_cast<std::size_t>(i)] * (1.0 - cos_b) * kTwoPi / kCapAzimuths;
     for (int j = 0; j < kCapAzimuths; ++j) {
       // Each ring turned by half a step from the last, so the points do not line up.
-      const double phi = kTwoPi * (j + 0.5 * (i % 2)) / kCapAzimuths;
-      const Vec3 w = f.to_world(Vec3(sin_u * std::cos(phi), sin_u * std::sin(phi), u));
+      const Vec3 w = f.to_world(Vec3(sin_u * az.c[i % 2][j], sin_u * az.s[i % 2][j], u));
       const double c = n.dot(w);
       if (c <= 0.0 || in_earlier(w)) continue;
       const Rgb l = map->lookup(w);
@@ -283,7 +296,24 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
   return Rgb(static_cast<float>(sum[0]), static_cast<float>(sum[1]), static_cast<float>(sum[2]));
 }
 
-CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) const {
+bool ShadowCatcher::environment_closed_form(const Vec3& p_in, EnvIrradiance* env) const {
+  if (!env_closed_form_ || residual_.empty()) return false;
+  const Vec3& n = plane_.normal;
+  const Vec3 p = p_in - n * (p_in - plane_.point).dot(n);
+  thread_local std::vector<BlockedCap> caps;
+  thread_local std::vector<double> cos_half;
+  caps.clear();
+  if (!env_closed_form_(p, &caps)) return false;
+  env->unoccluded = env_unoccluded_exact_;
+  cos_half.clear();
+  for (const BlockedCap& cap : caps) cos_half.push_back(std::cos(cap.half_angle));
+  Rgb cut(0, 0, 0);
+  for (std::size_t i = 0; i < caps.size(); ++i) cut += cap_irradiance(n, caps, cos_half, i);
+  for (int k = 0; k < 3; ++k) env->occluded[k] = std::max(0.0f, env->unoccluded[k] - cut[k]);
+  return true;
+}
+
+CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed, const EnvIrradiance* env_given) const {
   require_finite(p_in, "ShadowCatcher::evaluate: p");
   const Vec3& n = plane_.normal;
   const Vec3 p = p_in - n * (p_in - plane_.point).dot(n);
@@ -324,17 +354,9 @@ CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed) cons
                            static_cast<float>(sun_un[2]));
 
   EnvIrradiance env;
-  thread_local std::vector<BlockedCap> caps;
-  thread_local std::vector<double> cos_half;
-  caps.clear();
-  if (env_closed_form_ && !residual_.empty() && env_closed_form_(p, &caps)) {
-    env.unoccluded = env_unoccluded_exact_;
-    cos_half.clear();
-    for (const BlockedCap& cap : caps) cos_half.push_back(std::cos(cap.half_angle));
-    Rgb cut(0, 0, 0);
-    for (std::size_t i = 0; i < caps.size(); ++i) cut += cap_irradiance(n, caps, cos_half, i);
-    for (int k = 0; k < 3; ++k) env.occluded[k] = std::max(0.0f, env.unoccluded[k] - cut[k]);
-  } else {
+  if (env_given) {
+    env = *env_given;
+  } else if (!environment_closed_form(p, &env)) {
     env = environment_irradiance(p, n, residual_, sampler_, occluded_, settings_.occlusion_distance,
                                  settings_.env_samples, seed);
   }

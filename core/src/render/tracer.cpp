@@ -448,10 +448,18 @@ class Floor {
     return false;
   }
 
-  Rgb ratio(const Vec3& p, std::uint32_t seed) const {
+  bool enabled() const { return enabled_; }
+
+  // The sky's terms at the floor point p in closed form, where the catcher has one there.
+  bool environment(const Vec3& p, EnvIrradiance* env) const {
+    return enabled_ && catcher_->environment_closed_form(shader_.to_map(p), env);
+  }
+
+  // `env`, if given, replaces the catcher's sky terms at p (SkyGrid's interpolation).
+  Rgb ratio(const Vec3& p, std::uint32_t seed, const EnvIrradiance* sky = nullptr) const {
     if (!enabled_) return Rgb(1, 1, 1);
     if (!may_be_occluded(p)) return Rgb(1, 1, 1);
-    const CatcherSample c = catcher_->evaluate(shader_.to_map(p), seed);
+    const CatcherSample c = catcher_->evaluate(shader_.to_map(p), seed, sky);
     const FloorSpec& f = scene_.floor;
     const double v = f.shadows ? c.sun_visibility : 1.0;
     const Rgb env = f.occlusion ? c.env_occluded : c.env_unoccluded;
@@ -476,6 +484,81 @@ class Floor {
   bool has_sun_ = false;
   Vec3 sun_dir_{0, 0, 1};
   double sun_half_angle_ = 0;
+};
+
+// The floor's sky terms on a grid of every second pixel, interpolated for the samples between:
+// in closed form they are smooth over a few pixels (the caps change with the distance to the
+// spheres, metres, not pixels), and they were 70% of five_spheres' render. The nodes are the
+// floor points of the camera rays through them, seen or hidden: the closed form does not
+// care what the camera sees. A sample with a node whose ray misses the floor, or where the
+// closed form does not apply, is left to the catcher.
+class SkyGrid {
+ public:
+  static constexpr int kStep = 2;
+  static constexpr double kMaxSpread = 0.1;  // across a cell, of the blend (+ 0.2 x this of the open sky)
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+  SkyGrid(const Scene& scene, const Floor& floor) : floor_(floor) {
+    const Camera& cam = scene.camera;
+    if (!floor.enabled() || !scene.floor.occlusion || !(cam.position.z > scene.floor.height)) return;
+    cc_ = catcher_camera(cam);
+    nx_ = cam.width / kStep + 2;
+    ny_ = cam.height / kStep + 2;
+    nodes_.assign(static_cast<std::size_t>(nx_) * ny_, Node{});
+    const double z = scene.floor.height;
+    const Vec3 o = cam.position;
+    tbb::parallel_for(tbb::blocked_range<int>(0, ny_), [&](const tbb::blocked_range<int>& rows) {
+      for (int j = rows.begin(); j != rows.end(); ++j)
+        for (int i = 0; i < nx_; ++i) {
+          const Vec3 d = camera_ray(cc_, kStep * i + 0.5, kStep * j + 0.5).normalized();
+          if (!(d.z < 0)) continue;
+          Vec3 p = o + d * ((z - o.z) / d.z);
+          p.z = z;
+          Node& n = nodes_[static_cast<std::size_t>(j) * nx_ + i];
+          n.valid = floor.environment(p, &n.env);
+        }
+    });
+    active_ = true;
+  }
+
+  // The sky terms at image position (x, y), if all four nodes around it have them.
+  bool at(double x, double y, EnvIrradiance* env) const {
+    if (!active_) return false;
+    const double u = (x - 0.5) / kStep, v = (y - 0.5) / kStep;
+    const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
+    if (i < 0 || j < 0 || i + 1 >= nx_ || j + 1 >= ny_) return false;
+    const double fu = u - i, fv = v - j;
+    const Node* n[4] = {&node(i, j), &node(i + 1, j), &node(i, j + 1), &node(i + 1, j + 1)};
+    const double w[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+    Rgb un(0, 0, 0), oc(0, 0, 0);
+    double lo = kInf, hi = -kInf;
+    for (int k = 0; k < 4; ++k) {
+      if (!n[k]->valid) return false;
+      un += n[k]->env.unoccluded * static_cast<float>(w[k]);
+      oc += n[k]->env.occluded * static_cast<float>(w[k]);
+      lo = std::min(lo, double(luminance(n[k]->env.occluded)));
+      hi = std::max(hi, double(luminance(n[k]->env.occluded)));
+    }
+    // Where the occlusion changes fast across the cell (the spheres' contact points, where
+    // it goes to 1 within a pixel), the point is left to the catcher: a bilinear blend of
+    // nodes 0.02 and 0.3 of the sky would put 50% errors into dark pixels.
+    if (hi - lo > kMaxSpread * luminance(oc) + 0.2 * kMaxSpread * luminance(un)) return false;
+    env->unoccluded = un;
+    env->occluded = oc;
+    return true;
+  }
+
+ private:
+  struct Node {
+    bool valid = false;
+    EnvIrradiance env;
+  };
+  const Node& node(int i, int j) const { return nodes_[static_cast<std::size_t>(j) * nx_ + i]; }
+  const Floor& floor_;
+  CatcherCamera cc_;
+  int nx_ = 0, ny_ = 0;
+  bool active_ = false;
+  std::vector<Node> nodes_;
 };
 
 }  // namespace
@@ -503,6 +586,7 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
   const int gx = std::max(1, static_cast<int>(std::lround(std::sqrt(double(spp)))));
   const int gy = (spp + gx - 1) / gx;  // a gx x gy grid of strata, the first spp used
   const Floor floor(scene, lighting, shader, spp);
+  const SkyGrid sky(scene, floor);
 
   const Camera& cam = scene.camera;
   const CatcherCamera cc = catcher_camera(cam);
@@ -555,7 +639,9 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
               const double t = (floor_z - cam.position.z) / dir.z;
               Vec3 p = cam.position + dir * t;
               p.z = floor_z;
-              c = composite_over_background(c, floor.ratio(p, sseed));
+              EnvIrradiance env;
+              const bool grid = sky.at(x + jitter.x, y + jitter.y, &env);
+              c = composite_over_background(c, floor.ratio(p, sseed, grid ? &env : nullptr));
             }
           }
           sum += c;

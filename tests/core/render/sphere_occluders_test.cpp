@@ -136,5 +136,65 @@ TEST(SkyBlocked, MatchesTheSamplesAroundASphere) {
   }
 }
 
+TEST(SkyBlocked, TheTracersFloorIsTheCatchersRatioAtEveryPixel) {
+  // The tracer reads the floor's sky terms from a grid of every second pixel (tracer.cpp,
+  // SkyGrid) where the blend is safe, and from the catcher elsewhere; here against the
+  // catcher itself at every pixel centre (one sphere on the floor, the sun and the sky both in
+  // closed form: no samples on either side). The floor's ratio is the render over the same
+  // render without the floor.
+  Scene s;
+  s.materials.push_back(Material{});
+  s.objects.push_back({"ball", std::make_shared<SphereShape>(Sphere{Vec3(0, 0, 1), 1.0}), 0});
+  s.camera.position = Vec3(0, -7, 3);
+  s.camera.look_at = Vec3(0, 0, 0.5);
+  s.camera.width = 160;
+  s.camera.height = 90;
+  s.camera.vertical_fov = 0.7;
+  s.floor.enabled = true;
+  s.floor.occlusion_distance = 2.0;
+  s.render.samples = 1;
+  s.render.jitter = false;
+  const EnvMap map = make_sky(256, 128);
+  const Lighting light = prepare_lighting(map, s);
+  ASSERT_TRUE(light.has_sun);
+  const RenderResult with = render(s, light);
+  Scene bare = s;
+  bare.floor.enabled = false;
+  const RenderResult without = render(bare, light);
+  const OcclusionFn occluded = [&s](const Vec3& o, const Vec3& d, double t_max) {
+    return s.occluded(Ray{o, d}, 0, t_max);
+  };
+  const ShadowCatcher catcher(horizontal_plane(0), light.sun, light.residual, occluded, CatcherSettings{},
+                              sun_blocked_by_spheres(s, light.sun, 0), sky_blocked_by_spheres(s, 2.0, 0, 0));
+  const CatcherCamera cc = catcher_camera(s.camera);
+  double sum = 0, worst = 0;
+  int pixels = 0, shaded = 0;
+  for (int y = 0; y < s.camera.height; ++y)
+    for (int x = 0; x < s.camera.width; ++x) {
+      const Vec3 d = camera_ray(cc, x + 0.5, y + 0.5).normalized();
+      SurfaceHit h;
+      int obj = -1;
+      if (d.z >= 0 || s.intersect(Ray{s.camera.position, d}, 0, 1e30, &h, &obj)) continue;
+      Vec3 p = s.camera.position + d * (-s.camera.position.z / d.z);
+      p.z = 0;
+      const Rgb want = catcher.evaluate(p, 1).ratio;
+      const std::size_t i = static_cast<std::size_t>(y) * s.camera.width + x;
+      for (int c = 0; c < 3; ++c) {
+        const double got = double(with.linear[i][c]) / without.linear[i][c];
+        sum += std::abs(got - want[c]) / 3;
+        worst = std::max(worst, std::abs(got - want[c]));
+      }
+      ++pixels;
+      if (want.y < 0.95f) ++shaded;
+    }
+  ASSERT_GT(shaded, 300);  // the contact shadow and the sun's shadow are in the picture
+  std::printf("floor ratio against the catcher: mean |d| %.2e, worst %.4f over %d pixels (%d shaded)\n",
+              sum / pixels, worst, pixels, shaded);
+  // Measured: mean 2.7e-5, worst 0.0043 (a contact-shadow pixel); with every cell blended,
+  // the worst was 0.2 of the pixel's value there.
+  EXPECT_LT(sum / pixels, 1e-4);
+  EXPECT_LT(worst, 0.01);
+}
+
 }  // namespace
 }  // namespace ibl
