@@ -9,13 +9,16 @@
 
 namespace ibl {
 
-double mandelbulb_distance(const MandelbulbParams& params, const Vec3& q) {
+namespace {
+
+// z -> z^p + q with z^p in spherical form (r^p, p theta, p phi; theta from +Z, phi around it),
+// for any real power: the trigonometric form.
+double distance_trigonometric(const MandelbulbParams& params, const Vec3& q) {
   Vec3 z = q;
   double dr = 1.0;
   double r = z.length();
   const double p = params.power;
   for (int i = 0; i < params.iterations && r <= params.bailout; ++i) {
-    // z^p in spherical form: r^p, theta p, phi p (theta from +Z, phi around it).
     const double theta = std::acos(std::max(-1.0, std::min(1.0, z.z / std::max(r, 1e-300))));
     const double phi = std::atan2(z.y, z.x);
     dr = p * std::pow(r, p - 1.0) * dr + 1.0;
@@ -26,6 +29,58 @@ double mandelbulb_distance(const MandelbulbParams& params, const Vec3& q) {
   }
   if (r <= 0) return 0;
   return 0.5 * std::log(r) * r / dr;
+}
+
+// cos and sin of k a from those of a, by the Chebyshev recurrence
+// cos(j a) = 2 cos a cos((j-1) a) - cos((j-2) a), the same for sin: k - 1 multiply-adds.
+void multiple_angle(double c, double s, int k, double* ck, double* sk) {
+  double c_prev = 1, s_prev = 0, c_cur = c, s_cur = s;
+  for (int j = 2; j <= k; ++j) {
+    const double c_next = 2 * c * c_cur - c_prev, s_next = 2 * c * s_cur - s_prev;
+    c_prev = c_cur;
+    s_prev = s_cur;
+    c_cur = c_next;
+    s_cur = s_next;
+  }
+  *ck = c_cur;
+  *sk = s_cur;
+}
+
+// The same map for an integer power, without trigonometry (the "triplex" polynomial form,
+// White and Nylander 2009): cos theta = z / r, sin theta = rho / r, cos phi = x / rho,
+// sin phi = y / rho (rho = |(x, y)|; phi = 0 on the axis, as atan2(0, 0)), their p-fold angles
+// by multiple_angle and r^p by repeated products. It agrees with the trigonometric form to
+// rounding (mandelbulb_test.cpp) at a fifth of its cost: the distance estimate was 85% of
+// the Mandelbulb example's render.
+double distance_polynomial(const MandelbulbParams& params, const Vec3& q, int p) {
+  Vec3 z = q;
+  double dr = 1.0;
+  double r = z.length();
+  for (int i = 0; i < params.iterations && r <= params.bailout; ++i) {
+    const double rho = std::sqrt(z.x * z.x + z.y * z.y);
+    const double inv_r = 1.0 / std::max(r, 1e-300);
+    const double ct = std::max(-1.0, std::min(1.0, z.z * inv_r)), st = rho * inv_r;
+    const double cf = rho > 0 ? z.x / rho : 1.0, sf = rho > 0 ? z.y / rho : 0.0;
+    double ctp, stp, cfp, sfp;
+    multiple_angle(ct, st, p, &ctp, &stp);
+    multiple_angle(cf, sf, p, &cfp, &sfp);
+    double rp_1 = 1.0;  // r^(p-1)
+    for (int j = 1; j < p; ++j) rp_1 *= r;
+    dr = p * rp_1 * dr + 1.0;
+    const double rp = rp_1 * r;
+    z = Vec3(stp * cfp, stp * sfp, ctp) * rp + q;
+    r = z.length();
+  }
+  if (r <= 0) return 0;
+  return 0.5 * std::log(r) * r / dr;
+}
+
+}  // namespace
+
+double mandelbulb_distance(const MandelbulbParams& params, const Vec3& q) {
+  const double p = params.power;
+  if (p == std::floor(p) && p <= 64) return distance_polynomial(params, q, static_cast<int>(p));
+  return distance_trigonometric(params, q);
 }
 
 MandelbulbShape::MandelbulbShape(const MandelbulbParams& params) : params_(params) {

@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "render/display.h"
 #include "ibl/error.h"
 #include "render/mandelbulb.h"
+#include "sphere/rng.h"
 
 namespace ibl {
 namespace {
@@ -46,6 +49,49 @@ TEST(Shape, PlaneIsTwoSidedAndOptionallyBounded) {
   EXPECT_FALSE(p.intersect(Ray{Vec3(2, 0, 3), Vec3(0, 0, -1)}, 0, 100, &h));  // outside the square
   EXPECT_FALSE(p.intersect(Ray{Vec3(0, 0, 3), Vec3(1, 0, 0)}, 0, 100, &h));   // parallel
   EXPECT_THROW(PlaneShape(Vec3(0, 0, 0), Vec3(0, 0, 0)), Error);
+}
+
+// The estimate in the spherical (trigonometric) form, written out here as the reference for the
+// library's polynomial form of integer powers.
+double trigonometric_estimate(double p, int iterations, double bailout, const Vec3& q) {
+  Vec3 z = q;
+  double dr = 1, r = z.length();
+  for (int i = 0; i < iterations && r <= bailout; ++i) {
+    const double theta = std::acos(std::clamp(z.z / r, -1.0, 1.0)), phi = std::atan2(z.y, z.x);
+    dr = p * std::pow(r, p - 1) * dr + 1;
+    z = Vec3(std::sin(p * theta) * std::cos(p * phi), std::sin(p * theta) * std::sin(p * phi), std::cos(p * theta)) *
+            std::pow(r, p) + q;
+    r = z.length();
+  }
+  return 0.5 * std::log(r) * r / dr;
+}
+
+TEST(Mandelbulb, PolynomialFormIsTheTrigonometricOne) {
+  // Points from far outside to the surface (a ray's march toward the set): the orbits that
+  // stay near |z| ~ 1 longest amplify rounding by ~p a step, so the tolerance grows as the
+  // estimate falls.
+  Pcg32 rng(4);
+  int near = 0;
+  for (double power : {2.0, 3.0, 8.0}) {
+    MandelbulbParams p;
+    p.power = power;
+    for (int k = 0; k < 400; ++k) {
+      const double z = 2 * rng.next_double() - 1, phi = kTwoPi * rng.next_double(), rho = std::sqrt(1 - z * z);
+      const Vec3 dir(rho * std::cos(phi), rho * std::sin(phi), z);
+      const Vec3 q = dir * (0.5 + 1.5 * rng.next_double());
+      const double want = trigonometric_estimate(power, p.iterations, p.bailout, q);
+      const double got = mandelbulb_distance(p, q);
+      if (want < 0.01) ++near;
+      EXPECT_NEAR(got, want, 1e-9 * std::abs(want) + 1e-7 * std::max(0.0, 0.01 - want) + 1e-15)
+          << "power " << power << " at " << q.x << "," << q.y << "," << q.z;
+    }
+  }
+  EXPECT_GT(near, 20);
+  // A fractional power keeps the trigonometric form itself.
+  MandelbulbParams f;
+  f.power = 7.5;
+  const Vec3 q(0.3, -0.7, 0.5);
+  EXPECT_NEAR(mandelbulb_distance(f, q), trigonometric_estimate(7.5, f.iterations, f.bailout, q), 1e-15);
 }
 
 TEST(Mandelbulb, EstimateIsPositiveOutsideAndTheTraceStopsOnTheSurface) {
