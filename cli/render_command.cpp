@@ -129,25 +129,20 @@ std::string frame_name(const std::string& stem, int k) {
   return stem + "_" + digits + ".png";
 }
 
-// The turntable: the lighting (sun split and maps) made once, the environment's rotation
-// stepped by 360 / N degrees a frame (applied at lookup: the maps stay in the map's frame), the
-// frames written together, then the video made from them.
-void run_turntable(const RenderArgs& a, ibl::Scene scene, const ibl::Lighting& lighting, const std::string& stem,
+// The turntable (ibl::render_turntable): the lighting (sun split and maps) made once, the
+// environment's rotation stepped by 360 / N degrees a frame (applied at lookup: the maps stay in
+// the map's frame), the frames written together, then the video made from them.
+void run_turntable(const RenderArgs& a, const ibl::Scene& scene, const ibl::Lighting& lighting, const std::string& stem,
                    std::chrono::steady_clock::time_point start) {
   const int n = a.turntable;
-  const double base = scene.environment.rotation;
   OutputSet outputs(a.force);
   double render_seconds = 0;
   {
     ProgressBar bar("turntable");
-    const ibl::ProgressFn outer = bar.callback();
-    for (int k = 0; k < n; ++k) {
-      scene.environment.rotation = base + 2.0 * ibl::kPi * k / n;
-      const ibl::ProgressFn frame = [&outer, k, n](double f) { return !outer || outer((k + f) / n); };
-      const ibl::RenderResult r = ibl::render(scene, lighting, frame);
-      render_seconds += r.seconds;
-      outputs.add_png(frame_name(stem, k), r.width, r.height, r.display);
-    }
+    render_seconds = ibl::render_turntable(
+        scene, lighting, n,
+        [&](int k, const ibl::RenderResult& r) { outputs.add_png(frame_name(stem, k), r.width, r.height, r.display); },
+        bar.callback());
   }
   outputs.commit();
   std::printf("rendered %d frames of %dx%d, %d samples/pixel, in %.2f s (%.3f s a frame; lighting %.2f s, once)\n"

@@ -30,6 +30,9 @@ constexpr double kMaxCoordinate = 1e12;
 constexpr int kMaxMandelbulbIterations = 1000;
 constexpr int kMaxMandelbulbSteps = 100000;
 
+// A turntable's frames (render_turntable, ibl render --turntable).
+constexpr int kMaxTurntableFrames = 3600;
+
 // The environment's intensity multiplier: with kMaxRadiance (image_io.h) it keeps every
 // radiance the tracer sums below float overflow.
 constexpr double kMaxEnvironmentIntensity = 1e12;

@@ -89,8 +89,8 @@ struct RenderSettings {
   bool secondary_rays = false; // one traced bounce, prefiltered light at the secondary hit
   int secondary_samples = 16;  // rays per sub-pixel sample for the bounce and bent normals
   bool bent_normals = false;   // the diffuse lookup by the bent normal, scaled by AO
-  // Ray cones (render/footprint.h): mirrors and the background show the map's mean over each
-  // sample's footprint, and the sun's highlight on glossy lobes is widened by it.
+  // Ray cones (render/footprint.h): mirrors show the map's mean over each sample's reflected
+  // footprint, and the sun's highlight on glossy lobes is widened by it.
   bool footprints = true;
   double specular_clamp = std::numeric_limits<double>::infinity();  // max luminance
   bool tonemap_before_average = false;  // the PNG averages tonemapped samples

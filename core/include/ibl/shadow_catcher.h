@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <limits>
 #include <vector>
 
@@ -140,6 +141,34 @@ class ShadowCatcher {
                 OcclusionFn occluded, const CatcherSettings& settings = {},
                 SunBlockedMomentFn sun_closed_form = {}, EnvBlockedCapsFn env_closed_form = {});
 
+  // What the catcher makes of its residual once: the EnvSampler, and for env_closed_form the
+  // unoccluded sky at the plane's normal, the spots, the smooth rest and its levels. None of
+  // it depends on the sun, the objects or where the environment is turned about the normal,
+  // so catchers of the frames of a turntable share one (tracer.h, render_turntable).
+  struct Sky {
+    explicit Sky(EnvMap r) : residual(std::move(r)), sampler(residual) {}
+    EnvMap residual;
+    EnvSampler sampler;
+    Vec3 normal{0, 0, 1};
+    bool closed_form_tables = false;
+    struct Spot {
+      Vec3 direction;
+      Rgb power;  // L dw
+    };
+    std::vector<Spot> spots;
+    EnvMap smooth;
+    std::vector<EnvMap> levels;
+    Rgb unoccluded{0, 0, 0};
+  };
+  // `closed_form_tables`: whether to make what env_closed_form needs. Throws as the
+  // constructor for a zero or non-finite normal.
+  static std::shared_ptr<const Sky> make_sky(EnvMap residual, const Vec3& plane_normal, bool closed_form_tables);
+  // With a sky made for this plane's normal (else Error(kInvalidArgument)), and with its
+  // tables if env_closed_form is given.
+  ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, std::shared_ptr<const Sky> sky,
+                OcclusionFn occluded, const CatcherSettings& settings = {},
+                SunBlockedMomentFn sun_closed_form = {}, EnvBlockedCapsFn env_closed_form = {});
+
   // p is projected onto the plane first. `seed` picks the sample points (ratio_map uses
   // point_seed(settings.seed, index)).
   //
@@ -156,22 +185,11 @@ class ShadowCatcher {
  private:
   CatcherPlane plane_;
   DiskLight sun_;
-  EnvMap residual_;
-  EnvSampler sampler_;
+  std::shared_ptr<const Sky> sky_;
   OcclusionFn occluded_;
   CatcherSettings settings_;
   SunBlockedMomentFn sun_closed_form_;
   EnvBlockedCapsFn env_closed_form_;
-  // For env_closed_form_: the residual's spots (its brightest texels, as points of power
-  // L dw), the rest without them (smooth_) and its coarser levels.
-  struct SkySpot {
-    Vec3 direction;
-    Rgb power;
-  };
-  std::vector<SkySpot> spots_;
-  EnvMap smooth_;
-  std::vector<EnvMap> levels_;
-  Rgb env_unoccluded_exact_{0, 0, 0};
   // The residual's irradiance over caps[index] less the earlier caps (cos_half[j] =
   // cos caps[j].half_angle, made once per point).
   Rgb cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& caps,

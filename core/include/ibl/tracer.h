@@ -36,6 +36,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -111,6 +112,18 @@ struct RenderResult {
 // thread schedule. Cancellable (Error(kCancelled)); throws Error(kInvalidArgument) for a
 // scene that fails validate() or a map that is missing from `lighting`.
 RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress = {});
+
+// The lookdev turntable: `frames` renders of `scene` with the environment turned a full circle,
+// frame k at rotation + 2 pi k / frames, each handed to on_frame(k, result) as it is made.
+// The lighting is used as given (the sun split and the maps are made once, by the caller),
+// and what the frames share is made once too (the footprints' pyramid, the floor's sky
+// tables): the frames differ only in the rotation applied at lookup. Each frame is the image
+// render() makes of the turned scene, bit for bit. Returns the frames' render seconds summed.
+// Throws as render(), and Error(kInvalidArgument) for frames outside [1, kMaxTurntableFrames];
+// `progress` runs over all the frames.
+using FrameFn = std::function<void(int frame, const RenderResult& result)>;
+double render_turntable(const Scene& scene, const Lighting& lighting, int frames, const FrameFn& on_frame,
+                        const ProgressFn& progress = {});
 
 // The scene's camera as the pinhole of shadow_catcher.h, whose camera_ray() both tracers use.
 CatcherCamera catcher_camera(const Camera& camera);

@@ -183,18 +183,65 @@ EnvIrradiance environment_irradiance(const Vec3& p, const Vec3& n, const EnvMap&
   return out;
 }
 
+std::shared_ptr<const ShadowCatcher::Sky> ShadowCatcher::make_sky(EnvMap residual, const Vec3& plane_normal,
+                                                                 bool closed_form_tables) {
+  auto sky = std::make_shared<Sky>(std::move(residual));
+  sky->normal = unit(plane_normal, "ShadowCatcher: plane normal");
+  sky->closed_form_tables = closed_form_tables;
+  const EnvMap& r = sky->residual;
+  if (!closed_form_tables || r.empty()) return sky;
+  // The unoccluded sky at the plane's normal, by the texel sum (the same everywhere on it).
+  double e[3] = {0, 0, 0};
+  for (int y = 0; y < r.height(); ++y) {
+    const double omega = r.texel_solid_angle(y);
+    for (int x = 0; x < r.width(); ++x) {
+      const double c = sky->normal.dot(r.texel_direction(x, y));
+      if (c <= 0.0) continue;
+      const Rgb l = r.at(x, y);
+      for (int k = 0; k < 3; ++k) e[k] += l[k] * c * omega;
+    }
+  }
+  sky->unoccluded = Rgb(static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2]));
+  // The spots: what texels over 32x the mean luminance hold above that level, the 512
+  // brightest (each cap visits all of them; more cost more than the rule itself). The
+  // smooth rest keeps each spot texel at the level, so spots + smooth = residual.
+  const SpotSplit split = find_spots(r, 512, 32.0);
+  sky->smooth = r;
+  to_spot_free(sky->smooth, split.spots);
+  for (const Spot& s : split.spots) {
+    sky->spots.push_back({r.texel_direction(s.x, s.y), s.excess * static_cast<float>(r.texel_solid_angle(s.y))});
+  }
+  if (sky->smooth.width() % 2 == 0 && sky->smooth.height() % 2 == 0) sky->levels = coarser_levels(sky->smooth, 4);
+  return sky;
+}
+
 ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, EnvMap residual,
+                             OcclusionFn occluded, const CatcherSettings& settings,
+                             SunBlockedMomentFn sun_closed_form, EnvBlockedCapsFn env_closed_form)
+    : ShadowCatcher(plane, sun,
+                    make_sky(std::move(residual), plane.normal, static_cast<bool>(env_closed_form)),
+                    // Copied, not moved: the arguments' order is unspecified, and make_sky reads
+                    // whether env_closed_form is set.
+                    std::move(occluded), settings, sun_closed_form, env_closed_form) {}
+
+ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, std::shared_ptr<const Sky> sky,
                              OcclusionFn occluded, const CatcherSettings& settings,
                              SunBlockedMomentFn sun_closed_form, EnvBlockedCapsFn env_closed_form)
     : plane_{plane.point, unit(plane.normal, "ShadowCatcher: plane normal")},
       sun_(sun),
-      residual_(std::move(residual)),
-      sampler_(residual_),
+      sky_(std::move(sky)),
       occluded_(std::move(occluded)),
       settings_(settings),
       sun_closed_form_(std::move(sun_closed_form)),
       env_closed_form_(std::move(env_closed_form)) {
   require_finite(plane.point, "ShadowCatcher: plane point");
+  if (!sky_) invalid("ShadowCatcher: no sky");
+  if ((sky_->normal - plane_.normal).length() > 1e-12) {
+    invalid("ShadowCatcher: the sky's tables were made for another plane normal");
+  }
+  if (env_closed_form_ && !sky_->closed_form_tables) {
+    invalid("ShadowCatcher: env_closed_form needs a sky made with its tables");
+  }
   sun_.direction = unit(sun.direction, "ShadowCatcher: sun direction");
   check_sun(sun_, "ShadowCatcher");
   if (!std::isfinite(sun.irradiance.x) || !std::isfinite(sun.irradiance.y) ||
@@ -206,31 +253,6 @@ ShadowCatcher::ShadowCatcher(const CatcherPlane& plane, const DiskLight& sun, En
   require_samples(settings.env_samples, "ShadowCatcher: env_samples");
   if (!(settings.occlusion_distance > 0.0)) {
     invalid("ShadowCatcher: occlusion_distance must be > 0");
-  }
-  if (env_closed_form_ && !residual_.empty()) {
-    // The unoccluded sky at the plane's normal, by the texel sum (the same everywhere on it).
-    double e[3] = {0, 0, 0};
-    for (int y = 0; y < residual_.height(); ++y) {
-      const double omega = residual_.texel_solid_angle(y);
-      for (int x = 0; x < residual_.width(); ++x) {
-        const double c = plane_.normal.dot(residual_.texel_direction(x, y));
-        if (c <= 0.0) continue;
-        const Rgb l = residual_.at(x, y);
-        for (int k = 0; k < 3; ++k) e[k] += l[k] * c * omega;
-      }
-    }
-    env_unoccluded_exact_ = Rgb(static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2]));
-    // The spots: what texels over 32x the mean luminance hold above that level, the 512
-    // brightest (each cap visits all of them; more cost more than the rule itself). The
-    // smooth rest keeps each spot texel at the level, so spots + smooth_ = residual_.
-    const SpotSplit split = find_spots(residual_, 512, 32.0);
-    smooth_ = residual_;
-    to_spot_free(smooth_, split.spots);
-    for (const Spot& s : split.spots) {
-      spots_.push_back({residual_.texel_direction(s.x, s.y),
-                        s.excess * static_cast<float>(residual_.texel_solid_angle(s.y))});
-    }
-    if (smooth_.width() % 2 == 0 && smooth_.height() % 2 == 0) levels_ = coarser_levels(smooth_, 4);
   }
 }
 
@@ -253,14 +275,14 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
   // would alias between the points, coarser ones blur beyond the cap.
   const double spacing = std::sqrt(omega / (kCapRings * kCapAzimuths));
   double sum[3] = {0, 0, 0};
-  for (const SkySpot& spot : spots_) {
+  for (const Sky::Spot& spot : sky_->spots) {
     if (spot.direction.dot(cap.axis) < cos_b || in_earlier(spot.direction)) continue;
     const double c = n.dot(spot.direction);
     if (c <= 0.0) continue;
     for (int k = 0; k < 3; ++k) sum[k] += spot.power[k] * c;
   }
-  const EnvMap* map = &smooth_;
-  for (const EnvMap& level : levels_) {
+  const EnvMap* map = &sky_->smooth;
+  for (const EnvMap& level : sky_->levels) {
     if (kTwoPi / level.width() > spacing) break;
     map = &level;
   }
@@ -297,14 +319,14 @@ Rgb ShadowCatcher::cap_irradiance(const Vec3& n, const std::vector<BlockedCap>& 
 }
 
 bool ShadowCatcher::environment_closed_form(const Vec3& p_in, EnvIrradiance* env) const {
-  if (!env_closed_form_ || residual_.empty()) return false;
+  if (!env_closed_form_ || sky_->residual.empty()) return false;
   const Vec3& n = plane_.normal;
   const Vec3 p = p_in - n * (p_in - plane_.point).dot(n);
   thread_local std::vector<BlockedCap> caps;
   thread_local std::vector<double> cos_half;
   caps.clear();
   if (!env_closed_form_(p, &caps)) return false;
-  env->unoccluded = env_unoccluded_exact_;
+  env->unoccluded = sky_->unoccluded;
   cos_half.clear();
   for (const BlockedCap& cap : caps) cos_half.push_back(std::cos(cap.half_angle));
   Rgb cut(0, 0, 0);
@@ -357,7 +379,7 @@ CatcherSample ShadowCatcher::evaluate(const Vec3& p_in, std::uint32_t seed, cons
   if (env_given) {
     env = *env_given;
   } else if (!environment_closed_form(p, &env)) {
-    env = environment_irradiance(p, n, residual_, sampler_, occluded_, settings_.occlusion_distance,
+    env = environment_irradiance(p, n, sky_->residual, sky_->sampler, occluded_, settings_.occlusion_distance,
                                  settings_.env_samples, seed);
   }
   out.env_unoccluded = env.unoccluded;

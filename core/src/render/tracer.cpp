@@ -16,6 +16,7 @@
 #include "render/principled.h"
 #include "render/sphere_occluders.h"
 #include "ibl/error.h"
+#include "ibl/limits.h"
 #include "sphere/frame.h"
 #include "sphere/sampling.h"
 #include "sphere/sequence.h"
@@ -117,8 +118,8 @@ Rgb mul(const Rgb& a, const Rgb& b) { return Rgb(a.x * b.x, a.y * b.y, a.z * b.z
 // Everything one render needs, shared read-only by the worker threads.
 class Shader {
  public:
-  Shader(const Scene& scene, const Lighting& lighting)
-      : scene_(scene), lighting_(lighting), settings_(scene.render) {
+  Shader(const Scene& scene, const Lighting& lighting, const FootprintLookup* footprint)
+      : scene_(scene), lighting_(lighting), settings_(scene.render), footprint_(footprint) {
     cos_rot_ = std::cos(scene.environment.rotation);
     sin_rot_ = std::sin(scene.environment.rotation);
     intensity_ = static_cast<float>(scene.environment.intensity);
@@ -150,7 +151,6 @@ class Shader {
       }
       if (m.is_principled() && !dfg_) dfg_ = &shared_dfg_table();
     }
-    if (settings_.footprints) footprint_.emplace(lighting.background, lighting.residual);
   }
 
   // The map frame is the world rotated by -rotation about +Z.
@@ -161,11 +161,7 @@ class Shader {
     return Vec3(cos_rot_ * m.x - sin_rot_ * m.y, sin_rot_ * m.x + cos_rot_ * m.y, m.z);
   }
   Rgb background(const Vec3& w) const { return lighting_.background.lookup(to_map(w)) * intensity_; }
-  // The background's mean over the cone of half-angle a about w (render/footprint.h).
-  Rgb background(const Vec3& w, double a) const {
-    return footprint_ ? footprint_->mean(to_map(w), a) * intensity_ : background(w);
-  }
-  // Its mean over the reflected footprint f about r, `along` its long side.
+  // The background's mean over the reflected footprint f about r, `along` its long side.
   Rgb background(const Vec3& r, const Vec3& along, const ReflectedFootprint& f) const {
     return footprint_ ? footprint_->mean(to_map(r), to_map(along), f) * intensity_ : background(r);
   }
@@ -392,14 +388,15 @@ class Shader {
   std::vector<const EnvMap*> glossy_;  // per material: its Phong or GGX map
   std::vector<GgxKernel> kernels_;     // per material: the GGX map's kernel (alpha 1 if none)
   const DfgTable* dfg_ = nullptr;      // when some object is Principled
-  std::optional<FootprintLookup> footprint_;  // with settings.footprints
+  const FootprintLookup* footprint_;   // with settings.footprints, else null
 };
 
 // The floor's ratio, in the world frame: the catcher works in the map frame (its residual
 // sampler and sun are there), so points and rays are rotated on the way in and out.
 class Floor {
  public:
-  Floor(const Scene& scene, const Lighting& lighting, const Shader& shader, int spp)
+  Floor(const Scene& scene, const Lighting& lighting, const Shader& shader, int spp,
+        const std::shared_ptr<const ShadowCatcher::Sky>& sky)
       : scene_(scene), shader_(shader) {
     const FloorSpec& f = scene.floor;
     enabled_ = f.enabled && (f.shadows || f.occlusion);
@@ -415,7 +412,7 @@ class Floor {
     OcclusionFn occluded = [sh, sc](const Vec3& o, const Vec3& d, double t_max) {
       return sc->occluded(Ray{sh->from_map(o), sh->from_map(d)}, 0, t_max);
     };
-    catcher_.emplace(horizontal_plane(f.height), sun, lighting.residual, occluded, cs,
+    catcher_.emplace(horizontal_plane(f.height), sun, sky, occluded, cs,
                      sun_blocked_by_spheres(scene, sun, scene.environment.rotation),
                      sky_blocked_by_spheres(scene, f.occlusion_distance, f.height, scene.environment.rotation));
     has_sun_ = lighting.has_sun;
@@ -574,18 +571,34 @@ CatcherCamera catcher_camera(const Camera& cam) {
   return cc;
 }
 
-RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress) {
+namespace {
+
+// What the frames of one scene and lighting share, made once (render_turntable): nothing
+// here depends on where the environment is turned, since the maps stay in their own frame.
+struct FrameShared {
+  std::optional<FootprintLookup> footprint;
+  std::shared_ptr<const ShadowCatcher::Sky> sky;  // the floor's, if it has one
+};
+
+void make_frame_shared(const Scene& scene, const Lighting& lighting, FrameShared* out) {
+  if (scene.render.footprints) out->footprint.emplace(lighting.background, lighting.residual);
+  const FloorSpec& f = scene.floor;
+  if (f.enabled && (f.shadows || f.occlusion)) {
+    const bool closed = static_cast<bool>(sky_blocked_by_spheres(scene, f.occlusion_distance, f.height, 0.0));
+    out->sky = ShadowCatcher::make_sky(lighting.residual, horizontal_plane(f.height).normal, closed);
+  }
+}
+
+RenderResult render_frame(const Scene& scene, const Lighting& lighting, const FrameShared& shared,
+                          const ProgressFn& progress) {
   const auto start = std::chrono::steady_clock::now();
   scene.validate();
-  if (lighting.background.empty()) {
-    throw Error(ErrorCode::kInvalidArgument, "render: the lighting has no background map");
-  }
-  const Shader shader(scene, lighting);
+  const Shader shader(scene, lighting, shared.footprint ? &*shared.footprint : nullptr);
   const RenderSettings& rs = scene.render;
   const int spp = rs.samples;
   const int gx = std::max(1, static_cast<int>(std::lround(std::sqrt(double(spp)))));
   const int gy = (spp + gx - 1) / gx;  // a gx x gy grid of strata, the first spp used
-  const Floor floor(scene, lighting, shader, spp);
+  const Floor floor(scene, lighting, shader, spp, shared.sky);
   const SkyGrid sky(scene, floor);
 
   const Camera& cam = scene.camera;
@@ -634,7 +647,9 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
           if (scene.intersect(ray, 0, Shader::kInf, &hit, &obj)) {
             c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed, spread);
           } else {
-            c = spread > 0 ? shader.background(dir, cone_half_angle(spread)) : shader.background(dir);
+            // The background itself stays a point lookup per sample, as Cycles and POV-Ray read
+            // it: a camera pixel is about a texel, where a mip level would only blur it.
+            c = shader.background(dir);
             if (floor_on && dir.z < 0 && cam.position.z > floor_z) {
               const double t = (floor_z - cam.position.z) / dir.z;
               Vec3 p = cam.position + dir * t;
@@ -661,6 +676,42 @@ RenderResult render(const Scene& scene, const Lighting& lighting, const Progress
   out.primary_rays = static_cast<long long>(pixels) * spp;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+}  // namespace
+
+RenderResult render(const Scene& scene, const Lighting& lighting, const ProgressFn& progress) {
+  scene.validate();
+  if (lighting.background.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, "render: the lighting has no background map");
+  }
+  FrameShared shared;
+  make_frame_shared(scene, lighting, &shared);
+  return render_frame(scene, lighting, shared, progress);
+}
+
+double render_turntable(const Scene& scene, const Lighting& lighting, int frames, const FrameFn& on_frame,
+                        const ProgressFn& progress) {
+  if (frames < 1 || frames > kMaxTurntableFrames) {
+    throw Error(ErrorCode::kInvalidArgument, "render_turntable: frames must be in [1, " +
+                                                 std::to_string(kMaxTurntableFrames) + "]");
+  }
+  scene.validate();
+  if (lighting.background.empty()) {
+    throw Error(ErrorCode::kInvalidArgument, "render: the lighting has no background map");
+  }
+  FrameShared shared;
+  make_frame_shared(scene, lighting, &shared);
+  Scene turned = scene;
+  double seconds = 0;
+  for (int k = 0; k < frames; ++k) {
+    turned.environment.rotation = scene.environment.rotation + kTwoPi * k / frames;
+    const ProgressFn part = [&progress, k, frames](double f) { return !progress || progress((k + f) / frames); };
+    const RenderResult r = render_frame(turned, lighting, shared, part);
+    seconds += r.seconds;
+    if (on_frame) on_frame(k, r);
+  }
+  return seconds;
 }
 
 }  // namespace ibl

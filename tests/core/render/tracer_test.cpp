@@ -379,6 +379,41 @@ TEST(Tracer, EveryExampleRendersFiniteAndDeterministic) {
   }
 }
 
+TEST(Tracer, TurntableFramesAreTheTurnedScenesRenders) {
+  // The five-sphere example (floor, mirror, sun) small: frame k of render_turntable is, bit
+  // for bit, render() of the scene turned by 2 pi k / 3, though the frames share what they
+  // can and render() makes it anew.
+  Scene s = load_scene(std::string(IBL_EXAMPLES_DIR) + "/five_spheres.json");
+  s.camera.width = 48;
+  s.camera.height = 27;
+  s.environment.rotation = 0.3;
+  const Lighting light = prepare_lighting(make_sky(128, 64), s);
+  int seen = 0;
+  double last = -1;
+  const double seconds = render_turntable(
+      s, light, 3,
+      [&](int k, const RenderResult& r) {
+        EXPECT_EQ(k, seen++);
+        Scene turned = s;
+        turned.environment.rotation = 0.3 + kTwoPi * k / 3;
+        const RenderResult want = render(turned, light);
+        ASSERT_EQ(r.linear.size(), want.linear.size());
+        for (std::size_t i = 0; i < want.linear.size(); ++i) {
+          ASSERT_EQ(r.linear[i], want.linear[i]) << "frame " << k << " pixel " << i;
+        }
+        EXPECT_EQ(r.display, want.display);
+      },
+      [&](double f) {
+        EXPECT_GE(f, last);  // one progress over all the frames
+        last = f;
+        return true;
+      });
+  EXPECT_EQ(seen, 3);
+  EXPECT_GT(seconds, 0);
+  EXPECT_GT(last, 0.9);
+  EXPECT_THROW(render_turntable(s, light, 0, {}), Error);
+}
+
 TEST(Tracer, CancelStopsTheRender) {
   Material m;
   Scene s = sphere_scene(m, 64);
