@@ -46,13 +46,15 @@ ReflectedFootprint reflected_footprint(double spread, double width, double curva
 double cone_half_angle(double spread);
 
 // The mean radiance of background = residual + the split-off sun over a cone of directions,
-// in the map's frame:
-//  - the residual from the level of its pyramid (2 x 2 box, prefilter/pyramid.h) whose texel
-//    matches the cone's diameter, blended between the two around it (trilinear, as a mip map);
-//  - the sun exactly as the map holds it: every texel where background and residual differ
-//    (the sun analysis' region) is a cap of its own solid angle, and the cone takes
-//    excess x |cone n cap| / |cone| of it (sphere/cap_moment.h: lens_solid_angle). This keeps
-//    the sun's power whatever the cone's size, and its shape where the cone is smaller.
+// in the map's frame ("split first, then filter"):
+//  - the residual's spots (find_spots: what texels over 16x its mean hold above that level, at
+//    most kMaxSpots) and the sun exactly as the map holds them: every such texel, and every
+//    texel where background and residual differ (the sun analysis' region), is a cap of its
+//    own solid angle, and the cone takes excess x |cone n cap| / |cone| of it
+//    (sphere/cap_moment.h: lens_solid_angle). This keeps their power whatever the cone's
+//    size, and their shape where the cone is smaller;
+//  - the rest from the level of its pyramid (2 x 2 box, prefilter/pyramid.h) whose texel
+//    matches the cone's diameter, blended between the two around it (trilinear, as a mip map).
 // A cone narrower than the map's texel gets background.lookup (bilinear), as without it.
 // A reflected footprint (a rectangle, long at grazing angles) is cut along its length into
 // m = ceil(along / across) squares (at most kMaxProbes), each read as the cone of its solid
@@ -60,8 +62,8 @@ double cone_half_angle(double spread);
 // along the plane of incidence and miss a sun that the pixel's reflections sweep over.
 class FootprintLookup {
  public:
-  // Keeps references to both maps: they must outlive the lookup. `residual` == `background`
-  // (the same map, or no sun split) gives no sun texels.
+  // Keeps a reference to `background`, which must outlive the lookup. `residual` ==
+  // `background` (the same map, or no sun split) gives no sun texels.
   FootprintLookup(const EnvMap& background, const EnvMap& residual);
 
   // The mean over the cone of half-angle `half_angle` about the unit w.
@@ -74,9 +76,11 @@ class FootprintLookup {
   std::size_t sun_texels() const { return sun_.size(); }
 
  private:
+  static constexpr int kMaxSpots = 2048;
+  static constexpr double kSpotRatio = 16.0;
   const EnvMap& background_;
-  const EnvMap& residual_;
-  std::vector<EnvMap> levels_;  // residual's coarser levels: element k is level k + 1
+  EnvMap smooth_;               // the residual without its spots' excess
+  std::vector<EnvMap> levels_;  // smooth_'s coarser levels: element k is level k + 1
   double texel_angle_ = 0;      // pi / height: level 0's texel, along a meridian
   struct SunTexel {
     Vec3 direction;
@@ -85,6 +89,10 @@ class FootprintLookup {
   };
   std::vector<SunTexel> sun_;
   double max_sun_radius_ = 0;
+  // The texels of sun_ that a cone of half-angle `reach` about w can touch.
+  void gather(const Vec3& w, double reach, std::vector<const SunTexel*>* out) const;
+  // The mean over the cone (2 half_angle > the texel), its spots among `near`.
+  Rgb cone_mean(const Vec3& w, double half_angle, const std::vector<const SunTexel*>& near) const;
 };
 
 }  // namespace ibl
