@@ -51,7 +51,8 @@ Rgb FootprintLookup::mean(const Vec3& w, double half_angle) const {
   if (smooth_.empty() || !(2.0 * half_angle > texel_angle_)) return background_.lookup(w);
   thread_local std::vector<const SunTexel*> near;
   gather(w, half_angle, &near);
-  return cone_mean(w, half_angle, near);
+  Rgb spots;
+  return cone_mean(w, half_angle, near, &spots);
 }
 
 void FootprintLookup::gather(const Vec3& w, double reach, std::vector<const SunTexel*>* out) const {
@@ -62,7 +63,8 @@ void FootprintLookup::gather(const Vec3& w, double reach, std::vector<const SunT
   }
 }
 
-Rgb FootprintLookup::cone_mean(const Vec3& w, double half_angle, const std::vector<const SunTexel*>& near) const {
+Rgb FootprintLookup::cone_mean(const Vec3& w, double half_angle, const std::vector<const SunTexel*>& near,
+                               Rgb* spots) const {
   half_angle = std::min(half_angle, 0.5 * kPi);  // lens_solid_angle's domain; blurred anyway
   // The smooth rest: level l has texels of 2^l texel_angle_; l = log2(diameter / texel_angle_).
   const double l = std::clamp(std::log2(2.0 * half_angle / texel_angle_), 0.0, static_cast<double>(levels_.size()));
@@ -83,26 +85,32 @@ Rgb FootprintLookup::cone_mean(const Vec3& w, double half_angle, const std::vect
       if (overlap <= 0.0) continue;
       for (int k = 0; k < 3; ++k) sum[k] += t->excess[k] * overlap;
     }
-    for (int k = 0; k < 3; ++k) out[k] += static_cast<float>(sum[k] / cone);
+    for (int k = 0; k < 3; ++k) (*spots)[k] = static_cast<float>(sum[k] / cone);
+    out += *spots;
+  } else {
+    *spots = Rgb(0, 0, 0);
   }
   return out;
 }
 
-Rgb FootprintLookup::mean(const Vec3& w, const Vec3& along, const ReflectedFootprint& f) const {
+Rgb FootprintLookup::mean(const Vec3& w, const Vec3& along, const ReflectedFootprint& f, double* spot_share) const {
+  if (spot_share) *spot_share = 0;
   if (!(f.across > 0.0) || !(f.along > 0.0)) return background_.lookup(w);
   const int m = std::clamp(static_cast<int>(std::ceil(f.along / f.across - 1e-9)), 1, kMaxProbes);
   const double side = f.along / m;
   const double a = cone_half_angle(std::sqrt(side * f.across));
-  if (m == 1) return mean(w, a);
   if (smooth_.empty() || !(2.0 * a > texel_angle_)) return background_.lookup(w);
   // The spots near the whole footprint once, then each probe among them.
   thread_local std::vector<const SunTexel*> near;
   gather(w, 0.5 * f.along + a, &near);
-  Rgb sum(0, 0, 0);
+  Rgb sum(0, 0, 0), spots_sum(0, 0, 0), spots;
   for (int i = 0; i < m; ++i) {
     const double u = (i + 0.5) * side - 0.5 * f.along;  // the square's centre, along its length
-    sum += cone_mean((w * std::cos(u) + along * std::sin(u)).normalized(), a, near);
+    sum += cone_mean(m == 1 ? w : (w * std::cos(u) + along * std::sin(u)).normalized(), a, near, &spots);
+    spots_sum += spots;
   }
+  const double total = luminance(sum);
+  if (spot_share && total > 0) *spot_share = luminance(spots_sum) / total;
   return sum * static_cast<float>(1.0 / m);
 }
 

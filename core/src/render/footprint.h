@@ -69,8 +69,10 @@ class FootprintLookup {
   // The mean over the cone of half-angle `half_angle` about the unit w.
   Rgb mean(const Vec3& w, double half_angle) const;
   // The mean over the footprint f about w, `along` the unit direction of its long side
-  // (orthogonal to w).
-  Rgb mean(const Vec3& w, const Vec3& along, const ReflectedFootprint& f) const;
+  // (orthogonal to w). *spot_share, if given, gets the share of the mean's luminance that
+  // the sun's and the spots' texels make (the tracer refines a sample where they dominate:
+  // a footprint linearised at its centre misjudges a speck's share near a silhouette).
+  Rgb mean(const Vec3& w, const Vec3& along, const ReflectedFootprint& f, double* spot_share = nullptr) const;
   static constexpr int kMaxProbes = 32;
 
   std::size_t sun_texels() const { return sun_.size(); }
@@ -92,7 +94,8 @@ class FootprintLookup {
   // The texels of sun_ that a cone of half-angle `reach` about w can touch.
   void gather(const Vec3& w, double reach, std::vector<const SunTexel*>* out) const;
   // The mean over the cone (2 half_angle > the texel), its spots among `near`.
-  Rgb cone_mean(const Vec3& w, double half_angle, const std::vector<const SunTexel*>& near) const;
+  // *spots gets the spots' part of it.
+  Rgb cone_mean(const Vec3& w, double half_angle, const std::vector<const SunTexel*>& near, Rgb* spots) const;
 };
 
 }  // namespace ibl

@@ -1,6 +1,8 @@
 #include "ibl/tracer.h"
 
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -162,8 +164,8 @@ class Shader {
   }
   Rgb background(const Vec3& w) const { return lighting_.background.lookup(to_map(w)) * intensity_; }
   // The background's mean over the reflected footprint f about r, `along` its long side.
-  Rgb background(const Vec3& r, const Vec3& along, const ReflectedFootprint& f) const {
-    return footprint_ ? footprint_->mean(to_map(r), to_map(along), f) * intensity_ : background(r);
+  Rgb background(const Vec3& r, const Vec3& along, const ReflectedFootprint& f, double* spot_share) const {
+    return footprint_ ? footprint_->mean(to_map(r), to_map(along), f, spot_share) * intensity_ : background(r);
   }
   Rgb residual(const Vec3& w) const { return lighting_.residual.lookup(to_map(w)) * intensity_; }
   Rgb diffuse(const Vec3& n) const { return lighting_.diffuse.lookup(to_map(n)) * intensity_; }
@@ -172,13 +174,16 @@ class Shader {
   // at depth 1 (a secondary hit) there is no further bounce and one sun ray. `spread` is the
   // camera ray's cone (render/footprint.h; 0: none): its reflection's half-angle widens the
   // mirror's lookup and the sun's highlight.
+  //
+  // *refine (if given) is set where a mirror's footprint is mostly the sun's or a spot's
+  // texels: the render then splits the sample into four of half the spread (render()).
   Rgb shade(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material, int depth,
-            std::uint32_t seed, double spread = 0) const {
+            std::uint32_t seed, double spread = 0, bool* refine = nullptr) const {
     const Material& m = scene_.materials[material];
     const ReflectedFootprint fp = spread > 0 ? reflected_footprint(spread, spread * hit.t, hit.curvature,
                                                                     -incoming.dot(hit.normal))
                                              : ReflectedFootprint{};
-    if (m.is_principled()) return shade_principled(p, hit, incoming, material, depth, seed, fp);
+    if (m.is_principled()) return shade_principled(p, hit, incoming, material, depth, seed, fp, refine);
     const Vec3& n = hit.normal;
     const Vec3 r = reflect(incoming, n).normalized();
     const Vec3 origin = p + n * hit.offset;
@@ -191,7 +196,7 @@ class Shader {
     if (m.mix > 0) {
       Rgb sm;
       if (m.is_mirror()) {
-        sm = mirror_light(origin, n, r, bounce, seed, fp);
+        sm = mirror_light(origin, n, r, bounce, seed, fp, refine);
       } else {
         sm = glossy_[material]->lookup(to_map(r)) * intensity_;
         if (bounce) {
@@ -245,7 +250,7 @@ class Shader {
   // own kernel around the fetch direction (sample_ggx_reflection with n = v = d, pdf D / 4)
   // and weighted by kernel / pdf, so that unblocked directions cancel in expectation.
   Rgb shade_principled(const Vec3& p, const SurfaceHit& hit, const Vec3& incoming, int material,
-                       int depth, std::uint32_t seed, const ReflectedFootprint& fp) const {
+                       int depth, std::uint32_t seed, const ReflectedFootprint& fp, bool* refine) const {
     const Material& m = scene_.materials[material];
     const Vec3& n = hit.normal;
     const Vec3 v = incoming * -1.0;
@@ -258,7 +263,7 @@ class Shader {
 
     if (m.has_diffuse()) d = mul(pp.diffuse_weight, diffuse_light(n, origin, depth, seed));
     if (pp.mirror) {
-      sm = mirror_light(origin, n, r, bounce, seed, fp);
+      sm = mirror_light(origin, n, r, bounce, seed, fp, refine);
     } else {
       const Vec3 f = frostbite_direction(n, r, pp.alpha);
       sm = glossy_[material]->lookup(to_map(f)) * intensity_;
@@ -344,7 +349,7 @@ class Shader {
   // input map (its mean over the reflected footprint fp, whose long side lies in the plane of
   // n and r).
   Rgb mirror_light(const Vec3& origin, const Vec3& n, const Vec3& r, bool bounce, std::uint32_t seed,
-                   const ReflectedFootprint& fp) const {
+                   const ReflectedFootprint& fp, bool* refine) const {
     std::optional<Rgb> l;
     if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
     if (l) return *l;
@@ -352,8 +357,13 @@ class Shader {
     Vec3 along = n - r * n.dot(r);
     const double len = along.length();
     along = len > 1e-12 ? along * (1.0 / len) : make_frame(r).t;
-    return background(r, along, fp);
+    double share = 0;
+    const Rgb seen = background(r, along, fp, refine ? &share : nullptr);
+    if (refine && share > kRefineShare) *refine = true;
+    return seen;
   }
+
+  static constexpr double kRefineShare = 0.25;
 
   // The i-th direction uniform in the sun's cone (pdf 1 / (2pi extent)).
   Vec3 sun_sample(int i, std::uint32_t seed) const {
@@ -623,6 +633,48 @@ RenderResult render_frame(const Scene& scene, const Lighting& lighting, const Fr
   const double floor_z = scene.floor.height;
   const bool floor_on = scene.floor.enabled;
 
+  // One sample at image position (sx, sy) standing for a cell of w x h pixels. Where a
+  // mirror's footprint is mostly the sun's or a spot's texels, the cell is split into four,
+  // up to kMaxRefine times (16 samples): the footprint is linearised at its centre, and the
+  // speck's share of a cell near a silhouette is misjudged by the reflection's curvature
+  // across it, which halving the cell quarters.
+  constexpr int kMaxRefine = 2;
+  std::atomic<long long> refined{0};
+  const std::function<Rgb(double, double, double, double, int, std::uint32_t)> sample =
+      [&](double sx, double sy, double w, double h, int level, std::uint32_t sseed) -> Rgb {
+    const Vec3 dir = camera_ray(cc, sx, sy).normalized();
+    const Ray ray{cam.position, dir};
+    SurfaceHit hit;
+    int obj = -1;
+    const double cos_axis = std::max(0.0, dir.dot(forward));
+    const double spread = pixel_angle * cos_axis * std::sqrt(cos_axis) * std::pow(0.5, level);
+    if (scene.intersect(ray, 0, Shader::kInf, &hit, &obj)) {
+      bool refine = false;
+      const Rgb c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed, spread,
+                                 level < kMaxRefine && spread > 0 ? &refine : nullptr);
+      if (!refine) return c;
+      refined += 4;
+      Rgb sum(0, 0, 0);
+      for (int k = 0; k < 4; ++k) {
+        sum += sample(sx + (k % 2 - 0.5) * 0.5 * w, sy + (k / 2 - 0.5) * 0.5 * h, 0.5 * w, 0.5 * h, level + 1,
+                      point_seed(sseed, static_cast<std::uint64_t>(k) + 1));
+      }
+      return scale(sum, 0.25);
+    }
+    // The background itself stays a point lookup per sample, as Cycles and POV-Ray read it:
+    // a camera pixel is about a texel, where a mip level would only blur it.
+    Rgb c = shader.background(dir);
+    if (floor_on && dir.z < 0 && cam.position.z > floor_z) {
+      const double t = (floor_z - cam.position.z) / dir.z;
+      Vec3 p = cam.position + dir * t;
+      p.z = floor_z;
+      EnvIrradiance env;
+      const bool grid = sky.at(sx, sy, &env);
+      c = composite_over_background(c, floor.ratio(p, sseed, grid ? &env : nullptr));
+    }
+    return c;
+  };
+
   ProgressTracker tracker(progress, cam.height);
   tbb::parallel_for(tbb::blocked_range<int>(0, cam.height), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {
@@ -637,28 +689,7 @@ RenderResult render_frame(const Scene& scene, const Lighting& lighting, const Fr
                               : rs.footprints ? Vec2((i % gx + 0.5) / gx, (i / gx + 0.5) / gy)
                                               : stratified_2d(i, gx, gy, rng);
           const std::uint32_t sseed = point_seed(pseed, static_cast<std::uint64_t>(i) + 1);
-          const Vec3 dir = camera_ray(cc, x + jitter.x, y + jitter.y).normalized();
-          const Ray ray{cam.position, dir};
-          SurfaceHit hit;
-          int obj = -1;
-          Rgb c;
-          const double cos_axis = std::max(0.0, dir.dot(forward));
-          const double spread = pixel_angle * cos_axis * std::sqrt(cos_axis);
-          if (scene.intersect(ray, 0, Shader::kInf, &hit, &obj)) {
-            c = shader.shade(ray.origin + dir * hit.t, hit, dir, scene.objects[obj].material, 0, sseed, spread);
-          } else {
-            // The background itself stays a point lookup per sample, as Cycles and POV-Ray read
-            // it: a camera pixel is about a texel, where a mip level would only blur it.
-            c = shader.background(dir);
-            if (floor_on && dir.z < 0 && cam.position.z > floor_z) {
-              const double t = (floor_z - cam.position.z) / dir.z;
-              Vec3 p = cam.position + dir * t;
-              p.z = floor_z;
-              EnvIrradiance env;
-              const bool grid = sky.at(x + jitter.x, y + jitter.y, &env);
-              c = composite_over_background(c, floor.ratio(p, sseed, grid ? &env : nullptr));
-            }
-          }
+          const Rgb c = sample(x + jitter.x, y + jitter.y, rs.jitter ? 1.0 / gx : 1.0, rs.jitter ? 1.0 / gy : 1.0, 0, sseed);
           sum += c;
           if (rs.tonemap_before_average) display_sum += tonemap(rs.tonemap, c, rs.exposure);
         }
@@ -673,10 +704,11 @@ RenderResult render_frame(const Scene& scene, const Lighting& lighting, const Fr
   });
   tracker.throw_if_cancelled();
   tracker.finish();
-  out.primary_rays = static_cast<long long>(pixels) * spp;
+  out.primary_rays = static_cast<long long>(pixels) * spp + refined.load();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
+
 
 }  // namespace
 

@@ -140,10 +140,11 @@ TEST(Footprint, MirrorSunConvergesAtOneSampleAPixel) {
   // The default sky's sun (E = 12; split off with a 1.5 degree half-angle) on a 512 map,
   // seen in a mirror sphere 40 pixels across from above: its reflection is half a pixel and
   // holds 60% of the sphere's light, so the region's error is mostly that pixel's.
-  // Measured: the mirror 68.8% -> 8.4% at 1 spp and 15.2% -> 2.9% at 4 spp (the sun pixel
-  // 10% over: the footprint is linearised at the pixel's centre, and its solid angle grows
-  // toward the silhouette); Phong 256 52.5% -> 18.3% and 17.3% -> 11.7%, against a reference
-  // whose own noise is 6.8% there (the sun through its lobe).
+  // Measured: the mirror 68.8% -> 1.3% at 1 spp and 15.2% -> 0.9% at 4 spp (without the
+  // refinement of samples whose footprint the sun dominates, 8.4% and 2.9%: the footprint is
+  // linearised at the cell's centre, and its solid angle grows toward the silhouette);
+  // Phong 256 52.5% -> 18.3% and 17.3% -> 11.7%, against a reference whose own noise is 6.8%
+  // there (the sun through its lobe).
   const EnvMap input = make_sky(512, 256);
   Material mirror;
   mirror.specular = Rgb(0.9f, 0.9f, 0.9f);
@@ -165,7 +166,7 @@ TEST(Footprint, MirrorSunConvergesAtOneSampleAPixel) {
       std::printf("%s %d spp: footprints %.2f%%, without %.2f%% (reference noise %.2f%%)\n",
                   std::isinf(mat.exponent) ? "mirror" : "phong 256", spp, 100 * on, 100 * off, 100 * noise);
       if (std::isinf(mat.exponent)) {
-        EXPECT_LT(on, spp == 1 ? 0.10 : 0.04) << "spp " << spp;
+        EXPECT_LT(on, spp == 1 ? 0.02 : 0.015) << "spp " << spp;  // the 2% at 1 spp
         EXPECT_LT(on, 0.25 * off) << "spp " << spp;
       } else {
         EXPECT_LT(on, 0.06 + 2 * noise) << "spp " << spp;
