@@ -11,9 +11,15 @@
 namespace ibl {
 namespace {
 
-// integral over A n B of w dw by midpoint sums on an n x 2n grid in (cos theta, phi).
-Vec3 brute_lens(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
-  Vec3 sum(0, 0, 0);
+// integral over A n B of w dw (moment) and of dw (area) by midpoint sums on an n x 2n grid
+// in (cos theta, phi).
+struct BruteLens {
+  Vec3 moment{0, 0, 0};
+  double area = 0;
+};
+
+BruteLens brute_lens_sums(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
+  BruteLens sum;
   const double cos_a = std::cos(a), cos_b = std::cos(b);
   const double dz = 2.0 / n, dphi = kPi / n, dw = dz * dphi;
   for (int i = 0; i < n; ++i) {
@@ -21,10 +27,17 @@ Vec3 brute_lens(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
     for (int j = 0; j < 2 * n; ++j) {
       const double phi = (j + 0.5) * dphi;
       const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
-      if (w.dot(ca) >= cos_a && w.dot(cb) >= cos_b) sum += w * dw;
+      if (w.dot(ca) >= cos_a && w.dot(cb) >= cos_b) {
+        sum.moment += w * dw;
+        sum.area += dw;
+      }
     }
   }
   return sum;
+}
+
+Vec3 brute_lens(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
+  return brute_lens_sums(ca, a, cb, b, n).moment;
 }
 
 Vec3 random_unit(Pcg32& rng) {
@@ -40,17 +53,30 @@ TEST(CapMoment, CapIsPiSinSquaredAlongItsAxis) {
   EXPECT_NEAR(m.length(), kPi * std::sin(0.4) * std::sin(0.4), 1e-12);
 }
 
+// Two random caps: half-angles 0.05 to 0.65, b's axis within 1.2 (a + b) of a's, so that
+// most draws overlap.
+struct CapPair {
+  Vec3 ca, cb;
+  double a, b, g;
+};
+
+CapPair random_caps(Pcg32& rng) {
+  CapPair p;
+  p.ca = random_unit(rng);
+  p.a = 0.05 + 0.6 * rng.next_double();
+  p.b = 0.05 + 0.6 * rng.next_double();
+  const Vec3 off = random_unit(rng);
+  const Vec3 side = (off - p.ca * off.dot(p.ca)).normalized();
+  p.g = 1.2 * (p.a + p.b) * rng.next_double();
+  p.cb = p.ca * std::cos(p.g) + side * std::sin(p.g);
+  return p;
+}
+
 TEST(CapMoment, LensAgainstBruteForce) {
   Pcg32 rng(5);
   int overlapping = 0;
   for (int k = 0; k < 24; ++k) {
-    const Vec3 ca = random_unit(rng);
-    // b's axis within a + b of a's for most draws, so that they overlap.
-    const double a = 0.05 + 0.6 * rng.next_double(), b = 0.05 + 0.6 * rng.next_double();
-    const Vec3 off = random_unit(rng);
-    const Vec3 side = (off - ca * off.dot(ca)).normalized();
-    const double g = 1.2 * (a + b) * rng.next_double();
-    const Vec3 cb = ca * std::cos(g) + side * std::sin(g);
+    const auto [ca, cb, a, b, g] = random_caps(rng);
     const Vec3 want = brute_lens(ca, a, cb, b, 1200);
     const Vec3 got = lens_moment(ca, a, cb, b);
     if (want.length() > 0) ++overlapping;
@@ -73,22 +99,6 @@ TEST(CapMoment, ContainedAndDisjointCaps) {
   EXPECT_EQ(lens_moment(z, 0.0, z, 0.5).length(), 0.0);  // a point has no area
 }
 
-// The solid angle of A n B by the same grid.
-double brute_lens_area(const Vec3& ca, double a, const Vec3& cb, double b, int n) {
-  double sum = 0;
-  const double cos_a = std::cos(a), cos_b = std::cos(b);
-  const double dz = 2.0 / n, dphi = kPi / n;
-  for (int i = 0; i < n; ++i) {
-    const double z = -1 + (i + 0.5) * dz, r = std::sqrt(1 - z * z);
-    for (int j = 0; j < 2 * n; ++j) {
-      const double phi = (j + 0.5) * dphi;
-      const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
-      if (w.dot(ca) >= cos_a && w.dot(cb) >= cos_b) sum += dz * dphi;
-    }
-  }
-  return sum;
-}
-
 // Two disks of radii r1, r2 whose centres are d apart, in the plane (the lens of two small
 // caps up to their spherical excess, a relative O(a^2)).
 double planar_lens_area(double r1, double r2, double d) {
@@ -103,13 +113,8 @@ TEST(CapMoment, LensSolidAngleAgainstBruteForce) {
   Pcg32 rng(11);
   int overlapping = 0;
   for (int k = 0; k < 24; ++k) {
-    const Vec3 ca = random_unit(rng);
-    const double a = 0.05 + 0.6 * rng.next_double(), b = 0.05 + 0.6 * rng.next_double();
-    const Vec3 off = random_unit(rng);
-    const Vec3 side = (off - ca * off.dot(ca)).normalized();
-    const double g = 1.2 * (a + b) * rng.next_double();
-    const Vec3 cb = ca * std::cos(g) + side * std::sin(g);
-    const double want = brute_lens_area(ca, a, cb, b, 1200);
+    const auto [ca, cb, a, b, g] = random_caps(rng);
+    const double want = brute_lens_sums(ca, a, cb, b, 1200).area;
     const double got = lens_solid_angle(ca, a, cb, b);
     if (want > 0) ++overlapping;
     EXPECT_NEAR(got, want, 3e-4 + 2e-3 * want) << "a " << a << " b " << b << " g " << g;
