@@ -154,8 +154,10 @@ double max_error_on_horizon(PointMap& pm, const Vec3& s, double step) {
     const double phi = kTwoPi * (a + 0.5) / kAround;
     const Vec3 out = f.t * std::cos(phi) + f.b * std::sin(phi);
     for (int i = -2; i <= 2; ++i) {
-      const double t = i * 0.25 * step;
-      dirs.push_back((out * std::sqrt(1.0 - t * t) + s * t).normalized());
+      // A map of one or two rows has a texel of pi or pi / 2: the probe's offset stops at
+      // the pole (the fuzzer's 16x8 PNG reached a 2x1 level, and sqrt of a negative).
+      const double t = std::clamp(i * 0.25 * step, -1.0, 1.0);
+      dirs.push_back((out * std::sqrt(std::max(0.0, 1.0 - t * t)) + s * t).normalized());
     }
   }
   return pm.max_error(dirs);
