@@ -1,6 +1,7 @@
 # The installable Blender addon: prefiltered_ibl.zip holding prefiltered_ibl/*.py,
-# prefiltered_ibl/blender_manifest.toml and prefiltered_ibl/lib/libibl_c.so (the C ABI library,
-# target ibl_c). The one zip installs
+# prefiltered_ibl/blender_manifest.toml, prefiltered_ibl/lib/libibl_c.so (the C ABI library,
+# target ibl_c) and lib/libibl_oiio.so beside it (OpenImageIO's module, loaded by libibl_c.so
+# only for HDR, TIFF, JPEG and PNG maps: core/src/io/oiio_module.h). The one zip installs
 #   on 3.x  as a legacy add-on (Edit > Preferences > Add-ons > Install..., which reads bl_info),
 #   on 4.2+ as an Extension (Edit > Preferences > Get Extensions > Install from Disk..., which
 #           finds blender_manifest.toml in the zip's single top-level folder).
@@ -19,9 +20,10 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_stage}/prefiltered_ibl/lib
   COMMAND ${CMAKE_COMMAND} -E copy ${IBL_ADDON_PY} ${_stage}/prefiltered_ibl/
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:ibl_c> ${_stage}/prefiltered_ibl/lib/libibl_c.so
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:ibl_oiio> ${_stage}/prefiltered_ibl/lib/libibl_oiio.so
   COMMAND ${CMAKE_COMMAND} -E rm -f ${IBL_ADDON_ZIP}
   COMMAND ${CMAKE_COMMAND} -E chdir ${_stage} ${CMAKE_COMMAND} -E tar cf ${IBL_ADDON_ZIP} --format=zip prefiltered_ibl
-  DEPENDS ${IBL_ADDON_PY} ibl_c
+  DEPENDS ${IBL_ADDON_PY} ibl_c ibl_oiio
   COMMENT "Packing the Blender addon ${IBL_ADDON_ZIP}"
   VERBATIM)
 add_custom_target(addon_zip ALL DEPENDS ${IBL_ADDON_ZIP})

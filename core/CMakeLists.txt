@@ -6,7 +6,8 @@ set(IBL_CORE_SPHERE    sphere/convention.cpp sphere/envmap.cpp sphere/equirect.c
                        sphere/rng.cpp sphere/sampling.cpp sphere/sequence.cpp sphere/env_sampler.cpp
                        sphere/stats.cpp sphere/ggx.cpp sphere/bspline_map.cpp sphere/map_reader.cpp
                        sphere/cap_moment.cpp)
-set(IBL_CORE_IO        io/atomic_file.cpp io/fd_write_proxy.cpp io/image_io.cpp io/png_precheck.cpp io/exr_precheck.cpp io/content_hash.cpp io/input_file.cpp io/map_storage.cpp)
+set(IBL_CORE_IO        io/atomic_file.cpp io/image_io.cpp io/exr_file.cpp io/png_file.cpp io/oiio_module_loader.cpp
+                       io/png_precheck.cpp io/exr_precheck.cpp io/content_hash.cpp io/input_file.cpp io/map_storage.cpp)
 set(IBL_CORE_PREFILTER prefilter/lobe.cpp prefilter/ggx_kernel.cpp prefilter/dfg.cpp prefilter/zonal.cpp prefilter/fft.cpp prefilter/sh.cpp
                        prefilter/sh_project.cpp prefilter/sh_render.cpp
                        prefilter/exact.cpp prefilter/check_reference.cpp prefilter/kernel_power.cpp prefilter/pyramid.cpp prefilter/spots.cpp
@@ -57,10 +58,26 @@ target_include_directories(ibl_core
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Imath is public: Vec3 and Rgb (include/ibl/types.h) are Imath types.
 # zlib: the PNG pre-check inflates image data before libpng would (io/png_precheck.h).
+# zlib also compresses the PNGs written (io/png_file.h). OpenEXR reads and writes EXR
+# (io/exr_file.h); OpenImageIO is not linked: it is the module below, loaded on first use.
 find_package(ZLIB REQUIRED)
 target_link_libraries(ibl_core
   PUBLIC Imath::Imath
-  PRIVATE OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PRIVATE OpenEXR::OpenEXR TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB ${CMAKE_DL_LIBS})
+
+# libibl_oiio.so: OpenImageIO's readers (HDR, TIFF, JPEG, PNG) and the .hdr writer behind a C
+# table (io/oiio_module.h), dlopen'ed by the core when such a file is met, so that the 262
+# libraries OpenImageIO links are loaded only then. The core looks for it beside its own
+# binary, then at the path it is built at (IBL_OIIO_MODULE_BUILD_PATH).
+add_library(ibl_oiio MODULE src/io/oiio_module.cpp src/io/fd_write_proxy.cpp)
+target_link_libraries(ibl_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(ibl_oiio PROPERTIES
+  OUTPUT_NAME ibl_oiio
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(ibl_oiio PRIVATE "LINKER:--no-undefined")
+add_dependencies(ibl_core ibl_oiio)
+target_compile_definitions(ibl_core PRIVATE IBL_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:ibl_oiio>")
 target_compile_definitions(ibl_core PUBLIC IBL_VERSION_STRING="${PROJECT_VERSION}")
 
 # The internal headers, for the unit tests and the benchmarks of internals only.

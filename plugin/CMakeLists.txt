@@ -1,6 +1,7 @@
 # libibl_c.so: the C ABI over the core (include/ibl_c.h), for the Blender addon's ctypes
-# loader and any C program. The core is linked in statically; OpenImageIO, oneTBB and the C++
-# runtime stay shared (the system's, as Blender on Debian uses them).
+# loader and any C program. The core is linked in statically; OpenEXR, oneTBB and the C++
+# runtime stay shared (the system's, as Blender on Debian uses them), and OpenImageIO is the
+# module libibl_oiio.so, loaded from beside this library when a non-EXR map is read.
 add_library(ibl_c SHARED src/ibl_c.cpp)
 target_include_directories(ibl_c PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ibl_c PRIVATE ibl_core)

@@ -60,6 +60,8 @@ def install_addon():
           detail=getattr(mod, "__file__", ""))
     lib = os.path.join(os.path.dirname(mod.__file__), "lib", "libibl_c.so")
     check("zip carries lib/libibl_c.so", os.path.isfile(lib), detail=lib)
+    oiio = os.path.join(os.path.dirname(lib), "libibl_oiio.so")
+    check("zip carries lib/libibl_oiio.so beside it", os.path.isfile(oiio), detail=oiio)
     return mod
 
 

@@ -101,19 +101,13 @@ def main():
     fail.check(j is not None and j["negative_clamped"] == 4, f"negative.exr: {j and j['negative_clamped']} clamped, expected 4")
     j = info_json("srgb8.png")
     fail.check(j is not None and j["srgb_decoded"] is True, f"srgb8.png: srgb_decoded {j and j['srgb_decoded']}")
-    # With the budget raised above the claimed 8.6e9 pixels the loader tries to allocate
-    # 103 GB: a normal build turns the std::bad_alloc into a clean error. Under
-    # AddressSanitizer a failed operator new aborts with "allocator is out of memory" whatever
-    # the options (it never throws), so there that report is the expected outcome.
+    # With the budget raised above the claimed 8.6e9 pixels, the reader finds the file's line
+    # blocks missing (its 65536 rows are 256 DWAB blocks of 256 rows; 2.5 KB holds none of
+    # them) and refuses it as truncated before allocating the 103 GB the header asks for.
     path = os.path.join(args.data, "huge_header.exr")
     rc, out, err, problem = run_ibl(args.ibl, ["info", "--max-pixels", "9000000000", path])
-    if "AddressSanitizer: allocator is out of memory" in err or \
-            "AddressSanitizer: requested allocation size" in err:
-        print("huge_header.exr with a budget above its size: AddressSanitizer's allocator "
-              "refused the allocation (expected under ASan)")
-    else:
-        fail.check(problem is None and rc == 1 and path in err and "not enough memory" in err,
-                   f"huge_header.exr with a budget above its size: exit {rc}, {problem}: {err[:300]!r}")
+    fail.check(problem is None and rc == 1 and path in err and "truncated" in err,
+               f"huge_header.exr with a budget above its size: exit {rc}, {problem}: {err[:300]!r}")
 
     # Paths that are not files of the corpus.
     if os.path.exists(args.scratch):

@@ -8,7 +8,7 @@ include(GoogleTest)
 set(CORE_TEST_SOURCES
   sphere/convention_test.cpp sphere/envmap_test.cpp sphere/bspline_map_test.cpp sphere/equirect_test.cpp sphere/frame_test.cpp
   base/memory_budget_test.cpp sphere/rng_test.cpp sphere/sampling_test.cpp sphere/sequence_test.cpp sphere/env_sampler_test.cpp
-  io/image_io_test.cpp io/atomic_file_test.cpp io/map_storage_test.cpp
+  io/image_io_test.cpp io/png_file_test.cpp io/atomic_file_test.cpp io/map_storage_test.cpp
   sphere/ggx_test.cpp sphere/cap_moment_test.cpp prefilter/ggx_kernel_test.cpp prefilter/ggx_prefilter_test.cpp prefilter/dfg_test.cpp
   prefilter/zonal_test.cpp prefilter/spots_test.cpp prefilter/kernel_power_test.cpp prefilter/fft_test.cpp prefilter/readback_model_test.cpp prefilter/sh_test.cpp prefilter/exact_test.cpp prefilter/check_reference_test.cpp
   prefilter/prefilter_test.cpp prefilter/prefilter_set_test.cpp prefilter/prefilter_folder_test.cpp

@@ -17,9 +17,9 @@ function(ibl_fuzzer name)
   add_executable(fuzz_${name} ${name}.cpp fuzz_support.cpp)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
-  # OpenImageIO and oneTBB directly: the support code keeps both to one thread, since the
-  # fuzzers share two cores with other work and libFuzzer runs one input at a time anyway.
-  target_link_libraries(fuzz_${name} PRIVATE ${ARGN} OpenImageIO::OpenImageIO TBB::tbb)
+  # OpenImageIO, OpenEXR and oneTBB directly: the support code keeps them to one thread,
+  # since the fuzzers share two cores with other work and libFuzzer runs one input at a time.
+  target_link_libraries(fuzz_${name} PRIVATE ${ARGN} OpenImageIO::OpenImageIO OpenEXR::OpenEXR TBB::tbb)
 endfunction()
 
 ibl_fuzzer(load_image ibl_core)

@@ -1,5 +1,6 @@
 #include "fuzz_support.h"
 
+#include <ImfThreading.h>
 #include <OpenImageIO/imageio.h>
 #include <tbb/global_control.h>
 
@@ -34,6 +35,9 @@ void init() {
       tbb::global_control::max_allowed_parallelism, 1);
   OIIO::attribute("threads", 1);
   OIIO::attribute("exr_threads", 1);
+  // EXR is read by OpenEXR itself (core/src/io/exr_file.h), which keeps a count the core
+  // leaves alone once set.
+  Imf::setGlobalThreadCount(1);
   // scripts/fuzz.sh's folder for the run (which it removes); else /dev/shm where it exists
   // (Debian always has it); else TMPDIR.
   const char* run = std::getenv("IBL_FUZZ_TMP");

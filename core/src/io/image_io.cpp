@@ -3,8 +3,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -21,8 +19,10 @@
 
 #include "ibl/atomic_file.h"
 #include "ibl/error.h"
-#include "fd_write_proxy.h"
+#include "exr_file.h"
 #include "exr_precheck.h"
+#include "oiio_module.h"
+#include "png_file.h"
 #include "png_precheck.h"
 
 namespace fs = std::filesystem;
@@ -42,22 +42,6 @@ std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   return ext;
-}
-
-// OpenImageIO keeps errors per thread and per object; take them and clear both.
-std::string oiio_error(OIIO::ImageInput* in) {
-  std::string msg = in ? in->geterror() : std::string();
-  const std::string global = OIIO::geterror();
-  if (msg.empty()) msg = global;
-  while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
-  // One line: OpenImageIO joins several errors with newlines.
-  for (std::size_t i = msg.find('\n'); i != std::string::npos; i = msg.find('\n', i)) msg.replace(i, 1, "; ");
-  return msg.empty() ? "no detail given by OpenImageIO" : msg;
-}
-
-bool is_integer_type(const OIIO::TypeDesc& t) {
-  return t.basetype != OIIO::TypeDesc::FLOAT && t.basetype != OIIO::TypeDesc::HALF &&
-         t.basetype != OIIO::TypeDesc::DOUBLE;
 }
 
 // Validation of the path, before any reader sees it: it exists, is a regular file (a FIFO, a
@@ -121,7 +105,8 @@ const ImageFormat* format_of_magic(const unsigned char* b, std::size_t n) {
   return nullptr;
 }
 
-std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64_t max_pixels) {
+// The format of `path` told by its first bytes, or kNotAnImage.
+const ImageFormat& format_of_file(const std::string& path) {
   unsigned char magic[16] = {};
   std::size_t n = 0;
   {
@@ -135,30 +120,38 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path, std::int64
                 quoted(path) + ": not a readable image (its first bytes are not those of an OpenEXR, "
                                "Radiance HDR, PNG, TIFF or JPEG file)");
   }
+  return *format;
+}
+
+// An image open in OpenImageIO's module (oiio_module.h), closed with the object.
+struct ModuleImage {
+  const IblOiioApi* api = nullptr;
+  void* handle = nullptr;
+  IblOiioInfo info{};
+  ModuleImage() = default;
+  ModuleImage(const ModuleImage&) = delete;
+  ModuleImage& operator=(const ModuleImage&) = delete;
+  ~ModuleImage() {
+    if (handle) api->close(handle);
+  }
+};
+
+void open_image(const std::string& path, const ImageFormat& format, std::int64_t max_pixels, ModuleImage& image) {
   // libpng prints its fatal errors to stderr from inside OpenImageIO (png_precheck.h says
   // why); a PNG that would make it print is refused before libpng sees it.
-  if (std::strcmp(format->reader, "png") == 0) precheck_png(path, max_pixels);
-  // OpenEXR allocates each header attribute at the size the file declares (exr_precheck.h).
-  if (std::strcmp(format->reader, "openexr") == 0) precheck_exr_header(path, max_pixels);
-  // PNG and TIFF store colour unassociated from alpha; by default OpenImageIO multiplies it
-  // by alpha on reading, which would darken (or blacken, where alpha is 0) the colour we keep
-  // after dropping alpha. Ask for the colour as stored.
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  // create() by format name makes that one reader, with no fallback to the others.
-  auto in = OIIO::ImageInput::create(format->reader);
-  OIIO::ImageSpec spec_out;
-  if (!in || !in->open(path, spec_out, config)) {
-    const std::string detail = oiio_error(in.get());
+  if (std::strcmp(format.reader, "png") == 0) precheck_png(path, max_pixels);
+  image.api = &oiio_module(quoted(path));
+  char err[1024] = {};
+  image.handle = image.api->open(path.c_str(), format.reader, &image.info, err, sizeof err);
+  if (!image.handle) {
     throw Error(ErrorCode::kNotAnImage, quoted(path) + ": not a readable image (a damaged " +
-                                            format->description + " file: " + detail + ")");
+                                            format.description + " file: " + err + ")");
   }
-  return in;
 }
 
 // Validation of the header: a 2D image of non-zero size within the pixel budget (check_size).
 // Warns of channels beyond the first three.
-void check_spec(const std::string& path, const OIIO::ImageSpec& spec, const LoadOptions& options,
+void check_spec(const std::string& path, const IblOiioInfo& spec, const LoadOptions& options,
                 LoadReport& report) {
   if (spec.deep) {
     throw Error(ErrorCode::kNotAnImage, quoted(path) + ": deep images are not supported");
@@ -193,7 +186,7 @@ struct ChannelPlan {
 // The colour channels: every channel but alpha, in file order (OpenImageIO puts R, G, B, A
 // first). Three or more give RGB from the first three; one or two (grey, grey + alpha)
 // give grey replicated.
-ChannelPlan plan_channels(const OIIO::ImageSpec& spec) {
+ChannelPlan plan_channels(const IblOiioInfo& spec) {
   const int nch = spec.nchannels;
   ChannelPlan plan;
   for (int c = 0; c < nch; ++c) {
@@ -212,9 +205,9 @@ ChannelPlan plan_channels(const OIIO::ImageSpec& spec) {
 
 // Reading: the planned channels as float into a map (directly when they are R, G, B side by
 // side, else through a buffer gathered into RGB or replicated grey).
-EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelPlan& plan,
+EnvMap read_pixels(const std::string& path, ModuleImage& in, const ChannelPlan& plan,
                    const LoadOptions& options) {
-  const OIIO::ImageSpec& spec = in.spec();
+  const IblOiioInfo& spec = in.info;
   const std::int64_t pixels = std::int64_t{spec.width} * spec.height;
   const int nread = plan.nread();
   EnvMap map;
@@ -229,27 +222,16 @@ EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelP
   }
   float* out = map.data();
   float* dest = raw.empty() ? out : raw.data();
-  bool read = false;
-  try {
-    read = in.read_image(0, 0, plan.chbegin, plan.chend, OIIO::TypeDesc::FLOAT, dest);
-  } catch (const std::bad_alloc&) {
-    // OpenEXR's reader allocates buffers of its own as the header says: an 893-byte EXR
-    // declaring 117440528 x 1 (within a 2^28 budget) ended in std::bad_alloc here, reported as
-    // an internal error (found by fuzzing).
+  char err[1024] = {};
+  const int status = in.api->read(in.handle, plan.chbegin, plan.chend, dest, err, sizeof err);
+  if (status == kIblOiioNoMemory) {
     throw Error(ErrorCode::kTooLarge, quoted(path) + ": the reader could not allocate its buffers for " +
                                           std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                           " pixels (a header that claims more than the file holds?)");
   }
-  if (!read) {
-    throw Error(ErrorCode::kTruncated,
-                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(&in) + ")");
+  if (status != kIblOiioOk) {
+    throw Error(ErrorCode::kTruncated, quoted(path) + ": pixel data is truncated or corrupt (" + err + ")");
   }
-  // Some readers report a short read only as an error message after a "successful" read.
-  if (in.has_error()) {
-    throw Error(ErrorCode::kTruncated,
-                quoted(path) + ": pixel data is truncated or corrupt (" + oiio_error(&in) + ")");
-  }
-  in.close();
   if (!raw.empty()) {
     // Gather the colour channels (or replicate grey) into the map.
     for (std::int64_t i = 0; i < pixels; ++i) {
@@ -262,12 +244,12 @@ EnvMap read_pixels(const std::string& path, OIIO::ImageInput& in, const ChannelP
 }
 
 // Integer files are display-referred sRGB unless they say they are linear.
-bool is_srgb_encoded(const OIIO::ImageSpec& spec) {
-  std::string colorspace = spec.get_string_attribute("oiio:ColorSpace");
+bool is_srgb_encoded(const IblOiioInfo& spec) {
+  std::string colorspace = spec.colorspace;
   for (char& ch : colorspace) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   const bool says_linear = colorspace == "linear" || colorspace == "lin_srgb" ||
                            colorspace == "scene_linear";
-  return is_integer_type(spec.format) && !says_linear;
+  return spec.integer_type != 0 && !says_linear;
 }
 
 // Conversion to linear radiance: integer files are display-referred sRGB unless they say they
@@ -395,53 +377,50 @@ LoadedMap load_envmap(const std::string& path, const LoadOptions& options) {
   LoadReport& report = result.report;
   report.path = path;
   check_file(path);
-  const std::unique_ptr<OIIO::ImageInput> in = open_image(path, options.max_pixels);
-  const OIIO::ImageSpec spec = in->spec();
-  report.format = in->format_name();
-  report.pixel_type = spec.format.c_str();
-  report.source_channels = spec.nchannels;
-  check_spec(path, spec, options, report);
-  const ChannelPlan plan = plan_channels(spec);
-  EnvMap map = read_pixels(path, *in, plan, options);
-  report.srgb_decoded = is_srgb_encoded(spec);
-  report.layout = spec.get_string_attribute("ibl:layout");
+  const ImageFormat& format = format_of_file(path);
+  EnvMap map;
+  int used = 3;
+  if (std::strcmp(format.reader, "openexr") == 0) {
+    // OpenEXR allocates each header attribute at the size the file declares (exr_precheck.h).
+    precheck_exr_header(path, options.max_pixels);
+    map = read_exr(path, options, report, &used);  // EXR is scene-linear: never sRGB-decoded
+  } else {
+    ModuleImage in;
+    open_image(path, format, options.max_pixels, in);
+    const IblOiioInfo& spec = in.info;
+    report.format = spec.format;
+    report.pixel_type = spec.pixel_type;
+    report.source_channels = spec.nchannels;
+    check_spec(path, spec, options, report);
+    const ChannelPlan plan = plan_channels(spec);
+    map = read_pixels(path, in, plan, options);
+    used = plan.used;
+    report.srgb_decoded = is_srgb_encoded(spec);
+  }
   if (report.layout == kBsplineLayout && !options.keep_negative) {
     report.warnings.push_back(quoted(path) + ": holds cubic B-spline coefficients with two rows across "
                               "each pole (made for the cubic reader), not samples: "
                               "read as a map it is sharpened and its negative values are clamped; read it "
                               "through its spline (its manifest's reader) or make it with --reader bilinear");
   }
-  convert_values(path, map.data(), plan.used, options, map, report);
+  convert_values(path, map.data(), used, options, map, report);
   result.map = std::move(map);
   return result;
 }
 
 namespace {
 
-// Writes `pixels` into `file`'s temporary through a checked proxy (fd_write_proxy.h), so a
-// write the format's writer does not check still fails here. Does not commit.
-void write_image(AtomicFile& file, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
-                 const void* pixels) {
+// Writes a float RGB image into `file`'s temporary through OpenImageIO's module, whose checked
+// proxy (fd_write_proxy.h) makes a write the format's writer does not check still fail here.
+// Does not commit.
+void write_through_module(AtomicFile& file, int width, int height, const float* pixels) {
   const std::string& path = file.destination();
-  // The proxy is declared first so it outlives the writer: when a write fails, the writer is
-  // destroyed during unwinding, and OpenEXR's OutputFile destructor still asks the stream for its
-  // position (tellp) to finish the offset table. With the proxy gone first, that was a use after
-  // free (AddressSanitizer: SEGV in OpenEXROutputStream::tellp on a full disk).
-  FdWriteProxy proxy(file.fd(), file.temporary_path());
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) file.fail("no writer for this format (" + OIIO::geterror() + ")");
-  auto fail = [&](const std::string& what) {
-    std::string detail = proxy.failure();
-    if (detail.empty()) detail = out->geterror();
-    if (detail.empty()) detail = OIIO::geterror();
-    file.fail(what + " (" + detail + ")");
-  };
-  if (!out->supports("ioproxy") || !out->set_ioproxy(&proxy)) fail("the writer cannot write checked");
-  if (!out->open(file.temporary_path(), spec)) fail("cannot create the file");
-  if (!out->write_image(type, pixels)) fail("writing pixels failed");
-  if (!out->close()) fail("finishing the file failed");
-  if (!proxy.failure().empty()) fail("writing failed");
-  out.reset();
+  const IblOiioApi& api = oiio_module(quoted(path));
+  char err[1024] = {};
+  if (api.write(file.fd(), file.temporary_path().c_str(), path.c_str(), width, height, 3, pixels,
+                "Linear", err, sizeof err) != kIblOiioOk) {
+    file.fail(err);
+  }
   file.close_temporary();
 }
 
@@ -469,19 +448,11 @@ void write_envmap(AtomicFile& file, const EnvMap& map, const SaveOptions& option
     }
   }
 
-  OIIO::ImageSpec spec(map.width(), map.height(), 3,
-                       half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-  spec.channelnames = {"R", "G", "B"};
-  // PIZ (lossless wavelet + Huffman): on the prefiltered maps, rounded to fewer mantissa bits
-  // (map_storage.h), 5x faster than zip at the same size (a 2048x1024 map: 84 ms and 9.6 MB
-  // against 431 ms and 22.4 MB for zip of every bit, two threads); on every float bit within
-  // 30% of zip's time either way and smaller. Measured in docs/storage.md.
-  if (ext == ".exr") spec.attribute("compression", "piz");
-  spec.attribute("oiio:ColorSpace", "Linear");
-  spec.attribute("ibl:convention", convention_name(map.convention()));
-  if (!options.layout.empty()) spec.attribute("ibl:layout", options.layout);
-
-  write_image(file, spec, OIIO::TypeDesc::FLOAT, px);
+  if (ext == ".exr") {
+    write_exr(file, map, half, options.layout);
+  } else {
+    write_through_module(file, map.width(), map.height(), px);  // .hdr: RGBE
+  }
 }
 
 void save_envmap(const std::string& path, const EnvMap& map, const SaveOptions& options) {
@@ -510,10 +481,7 @@ void write_png(AtomicFile& file, int width, int height, const std::vector<std::u
   if (lower_extension(path) != ".png") {
     throw Error(ErrorCode::kInvalidArgument, quoted(path) + ": expected a .png file name");
   }
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  spec.channelnames = {"R", "G", "B"};
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  write_image(file, spec, OIIO::TypeDesc::UINT8, rgb.data());
+  write_png_file(file, width, height, rgb.data());
 }
 
 void save_png(const std::string& path, int width, int height,

@@ -681,3 +681,68 @@ TEST(LoadCorpus, ExrDataWindowOverTheBudgetRefusedBeforeOpening) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
 }
+
+// EXR is read by OpenEXR itself (io/exr_file.h); files written by another writer,
+// OpenImageIO's, in the layouts the corpus lacks, load as OpenImageIO's reader loaded them.
+namespace {
+
+void write_with_oiio(const std::string& path, OIIO::ImageSpec spec, OIIO::TypeDesc type, const void* px) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out && out->open(path, spec)) << OIIO::geterror();
+  ASSERT_TRUE(out->write_image(type, px)) << out->geterror();
+  ASSERT_TRUE(out->close()) << out->geterror();
+}
+
+std::vector<float> base_pixels() {
+  std::vector<float> px(static_cast<std::size_t>(kW) * kH * 3);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      for (int c = 0; c < 3; ++c) px[(static_cast<std::size_t>(y) * kW + x) * 3 + c] = base_value(x, y, c);
+  return px;
+}
+
+}  // namespace
+
+TEST(LoadExr, TiledZipWithAnOffsetDataWindow) {
+  const fs::path dir = output_folder();
+  const std::string path = (dir / "tiled.exr").string();
+  OIIO::ImageSpec spec(kW, kH, 3, OIIO::TypeDesc::FLOAT);
+  spec.x = 5;
+  spec.y = -3;
+  spec.tile_width = 8;
+  spec.tile_height = 4;
+  spec.attribute("compression", "zip");
+  const std::vector<float> px = base_pixels();
+  write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, px.data());
+  const ibl::LoadedMap m = ibl::load_envmap(path);
+  EXPECT_EQ(m.report.format, "openexr");
+  EXPECT_EQ(m.report.pixel_type, "float");
+  expect_base_values(m.map, kW, kH);
+}
+
+TEST(LoadExr, UintChannelsAreReadAsTheirValuesNotDecoded) {
+  // EXR holds scene-linear data whatever its channel type: uint is not sRGB-decoded.
+  const fs::path dir = output_folder();
+  const std::string path = (dir / "uint.exr").string();
+  std::vector<std::uint32_t> px(static_cast<std::size_t>(kW) * kH * 3);
+  for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint32_t>(i * 977u);
+  write_with_oiio(path, OIIO::ImageSpec(kW, kH, 3, OIIO::TypeDesc::UINT32), OIIO::TypeDesc::UINT32, px.data());
+  const ibl::LoadedMap m = ibl::load_envmap(path);
+  EXPECT_EQ(m.report.pixel_type, "uint");
+  EXPECT_FALSE(m.report.srgb_decoded);
+  for (std::size_t i = 0; i < px.size(); ++i) ASSERT_EQ(m.map.data()[i], static_cast<float>(px[i])) << i;
+}
+
+TEST(LoadExr, CompressedFileCutShortIsTruncated) {
+  // PIZ blocks past the cut are missing from the offset table or end early: either way
+  // kTruncated, never zeros read as if they were the map.
+  const fs::path dir = output_folder();
+  const std::string whole = (dir / "whole.exr").string();
+  ibl::save_envmap(whole, random_map(64, 32, 0.1f, 10.0f));
+  const std::string bytes = file_bytes(whole);
+  for (const double keep : {0.5, 0.9, 0.99}) {
+    const std::string cut = (dir / ("cut" + std::to_string(static_cast<int>(keep * 100)) + ".exr")).string();
+    std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(static_cast<double>(bytes.size()) * keep));
+    expect_load_error(cut, ibl::ErrorCode::kTruncated);
+  }
+}
