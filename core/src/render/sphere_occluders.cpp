@@ -78,6 +78,7 @@ SunBlockedMomentFn sun_blocked_by_spheres(const Scene& scene, const DiskLight& s
 EnvBlockedCapsFn sky_blocked_by_spheres(const Scene& scene, double occlusion_distance, double floor_height,
                                         double rotation) {
   const std::vector<Ball> balls = balls_of(scene);
+  if (std::none_of(balls.begin(), balls.end(), [](const Ball& b) { return b.sphere; })) return {};
   const Rotation rot(rotation);
   const double D = occlusion_distance;
   return [balls, D, floor_height, rot](const Vec3& p_map, std::vector<BlockedCap>* caps) {

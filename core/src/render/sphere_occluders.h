@@ -21,7 +21,8 @@ SunBlockedMomentFn sun_blocked_by_spheres(const Scene& scene, const DiskLight& s
 // whose first hit on it is nearer than that distance, a cap about its centre (derived in the
 // source): the union of those caps is exactly the blocked set, overlaps included, for spheres
 // wholly above the floor. A point where another shape lies within the distance is left to the
-// samples.
+// samples. Empty for a scene without spheres, where no point could use it (the caller then
+// skips the tables it needs: ShadowCatcher::make_sky).
 EnvBlockedCapsFn sky_blocked_by_spheres(const Scene& scene, double occlusion_distance, double floor_height,
                                         double rotation);
 

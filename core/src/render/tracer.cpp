@@ -505,7 +505,7 @@ class SkyGrid {
   static constexpr double kMaxSpread = 0.1;  // across a cell, of the blend (+ 0.2 x this of the open sky)
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-  SkyGrid(const Scene& scene, const Floor& floor) : floor_(floor) {
+  SkyGrid(const Scene& scene, const Floor& floor) {
     const Camera& cam = scene.camera;
     if (!floor.enabled() || !scene.floor.occlusion || !(cam.position.z > scene.floor.height)) return;
     cc_ = catcher_camera(cam);
@@ -561,7 +561,6 @@ class SkyGrid {
     EnvIrradiance env;
   };
   const Node& node(int i, int j) const { return nodes_[static_cast<std::size_t>(j) * nx_ + i]; }
-  const Floor& floor_;
   CatcherCamera cc_;
   int nx_ = 0, ny_ = 0;
   bool active_ = false;
@@ -601,8 +600,9 @@ void make_frame_shared(const Scene& scene, const Lighting& lighting, FrameShared
 
 RenderResult render_frame(const Scene& scene, const Lighting& lighting, const FrameShared& shared,
                           const ProgressFn& progress) {
+  // The scene was validated by render() or render_turntable(), whose turned copies differ
+  // from it only by a finite rotation.
   const auto start = std::chrono::steady_clock::now();
-  scene.validate();
   const Shader shader(scene, lighting, shared.footprint ? &*shared.footprint : nullptr);
   const RenderSettings& rs = scene.render;
   const int spp = rs.samples;
