@@ -32,6 +32,9 @@ constexpr int kMaxMandelbulbSteps = 100000;
 
 // A turntable's frames (render_turntable, ibl render --turntable).
 constexpr int kMaxTurntableFrames = 3600;
+// Traced bounces of secondary rays (RenderSettings::secondary_depth): each can fork in two, so
+// the rays a sample may take grow as 2^depth.
+constexpr int kMaxSecondaryDepth = 4;
 
 // The environment's intensity multiplier: with kMaxRadiance (image_io.h) it keeps every
 // radiance the tracer sums below float overflow.

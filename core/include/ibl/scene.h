@@ -88,6 +88,11 @@ struct RenderSettings {
   int sun_samples = 16;        // cone samples of the sun per sub-pixel sample, for shadows
   bool secondary_rays = false; // one traced bounce, prefiltered light at the secondary hit
   int secondary_samples = 16;  // rays per sub-pixel sample for the bounce and bent normals
+  // Bounces traced with secondary_rays, in [1, 4]: 1 shades the secondary hit from the maps
+  // alone; each further bounce traces one ray a lobe from the hit (the same control variates
+  // with one sample), so light passed between objects (a mirror showing a glossy sphere
+  // that shows the mirror) is followed that much further.
+  int secondary_depth = 1;
   bool bent_normals = false;   // the diffuse lookup by the bent normal, scaled by AO
   // Ray cones (render/footprint.h): mirrors show the map's mean over each sample's reflected
   // footprint, and the sun's highlight on glossy lobes is widened by it.

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "ibl/error.h"
+#include "ibl/limits.h"
 #include "ibl/lobe.h"
 
 namespace ibl {
@@ -111,6 +112,9 @@ void Scene::validate() const {
   if (r.secondary_samples < 1 || r.secondary_samples > 1 << 16) {
     bad("render: secondary_samples must be in [1, 65536]");
   }
+  if (r.secondary_depth < 1 || r.secondary_depth > kMaxSecondaryDepth) {
+    bad("render: secondary_depth must be in [1, " + std::to_string(kMaxSecondaryDepth) + "]");
+  }
   if (!(r.specular_clamp > 0)) bad("render: specular_clamp must be > 0");
   if (!std::isfinite(r.exposure)) bad("render: non-finite exposure");
   if (!(r.tolerance > 0 && r.tolerance < 1)) bad("render: tolerance must be in (0, 1)");
@@ -129,7 +133,8 @@ void Scene::validate() const {
 double Scene::estimated_work() const {
   const RenderSettings& r = render;
   double rays = 1.0 + r.sun_samples;
-  if (r.secondary_rays || r.bent_normals) rays += 2.0 * r.secondary_samples;
+  // Each bounce past the first can fork in two (a diffuse and a glossy lobe's ray).
+  if (r.secondary_rays || r.bent_normals) rays += 2.0 * r.secondary_samples * ((1 << r.secondary_depth) - 1);
   // The catcher's samples are shared among a pixel's sub-pixel samples (tracer.cpp).
   if (floor.enabled) rays += static_cast<double>(floor.sun_samples + floor.env_samples) / r.samples;
   double cost = 1.0;  // the floor plane and the environment lookup

@@ -280,6 +280,7 @@ void read_render(Reader& top, const std::string& origin, RenderSettings& s) {
   s.sun_samples = r.integer("sun_samples", s.sun_samples);
   s.secondary_rays = r.boolean("secondary_rays", s.secondary_rays);
   s.secondary_samples = r.integer("secondary_samples", s.secondary_samples);
+  s.secondary_depth = r.integer("secondary_depth", s.secondary_depth);
   s.bent_normals = r.boolean("bent_normals", s.bent_normals);
   s.footprints = r.boolean("footprints", s.footprints);
   s.specular_clamp = r.number_or_inf("specular_clamp", s.specular_clamp);

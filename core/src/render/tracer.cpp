@@ -171,7 +171,8 @@ class Shader {
   Rgb diffuse(const Vec3& n) const { return lighting_.diffuse.lookup(to_map(n)) * intensity_; }
 
   // The radiance toward -incoming of the surface hit at p. depth 0 is a camera ray's hit;
-  // at depth 1 (a secondary hit) there is no further bounce and one sun ray. `spread` is the
+  // a secondary hit (depth >= 1) takes one sun ray, and bounces on (one ray a lobe) while
+  // depth < secondary_depth. `spread` is the
   // camera ray's cone (render/footprint.h; 0: none): its reflection's half-angle widens the
   // mirror's lookup and the sun's highlight.
   //
@@ -187,8 +188,8 @@ class Shader {
     const Vec3& n = hit.normal;
     const Vec3 r = reflect(incoming, n).normalized();
     const Vec3 origin = p + n * hit.offset;
-    const bool bounce = depth == 0 && settings_.secondary_rays;
-    const int k = settings_.secondary_samples;
+    const bool bounce = bounces(depth);
+    const int k = bounce_samples(depth);
     Rgb d(0, 0, 0), s(0, 0, 0);
 
     if (m.mix < 1) d = mul(m.albedo, diffuse_light(n, origin, depth, seed));
@@ -196,7 +197,7 @@ class Shader {
     if (m.mix > 0) {
       Rgb sm;
       if (m.is_mirror()) {
-        sm = mirror_light(origin, n, r, bounce, seed, fp, refine);
+        sm = mirror_light(origin, n, r, bounce, depth, seed, fp, refine);
       } else {
         sm = glossy_[material]->lookup(to_map(r)) * intensity_;
         if (bounce) {
@@ -205,11 +206,11 @@ class Shader {
             const Vec3 w = sample_phong_lobe(r, m.exponent, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0xc2b2ae35u));
             if (n.dot(w) <= 0) {
               correction += residual(w);  // below the surface: the surface itself blocks it
-            } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+            } else if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1), depth)) {
               correction += residual(w) - *l;
             }
           }
-          sm -= scale(correction, 1.0 / k);
+          sm = non_negative(sm - scale(correction, 1.0 / k));
         }
       }
       s = mul(m.specular, sm);
@@ -256,14 +257,14 @@ class Shader {
     const Vec3 v = incoming * -1.0;
     const Vec3 r = reflect(incoming, n).normalized();
     const Vec3 origin = p + n * hit.offset;
-    const bool bounce = depth == 0 && settings_.secondary_rays;
-    const int k = settings_.secondary_samples;
+    const bool bounce = bounces(depth);
+    const int k = bounce_samples(depth);
     const PrincipledPoint pp = principled_point(m, n.dot(v), *dfg_);
     Rgb d(0, 0, 0), sm;
 
     if (m.has_diffuse()) d = mul(pp.diffuse_weight, diffuse_light(n, origin, depth, seed));
     if (pp.mirror) {
-      sm = mirror_light(origin, n, r, bounce, seed, fp, refine);
+      sm = mirror_light(origin, n, r, bounce, depth, seed, fp, refine);
     } else {
       const Vec3 f = frostbite_direction(n, r, pp.alpha);
       sm = glossy_[material]->lookup(to_map(f)) * intensity_;
@@ -280,11 +281,11 @@ class Shader {
           // cut twice (measured: studio's metal of roughness 1 went from 8.3% to 13.4% off
           // Cycles when they were removed).
           if (!(weight > 0) || n.dot(w) <= 0) continue;
-          if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1))) {
+          if (auto l = secondary(origin, w, seed + 7919u * static_cast<std::uint32_t>(i + 1), depth)) {
             correction += scale(residual(w) - *l, weight);
           }
         }
-        sm -= scale(correction, 1.0 / k);
+        sm = non_negative(sm - scale(correction, 1.0 / k));
       }
     }
     Rgb s = mul(pp.specular_albedo, sm);
@@ -318,19 +319,20 @@ class Shader {
   // The diffuse map's light at n (E / pi), with the bounce's control variate or the bent
   // normal when the settings ask (tracer.h).
   Rgb diffuse_light(const Vec3& n, const Vec3& origin, int depth, std::uint32_t seed) const {
-    const int k = settings_.secondary_samples;
-    if (depth == 0 && settings_.secondary_rays) {
+    if (bounces(depth)) {
+      const int k = bounce_samples(depth);
       Rgb dm = diffuse(n);
       Rgb correction(0, 0, 0);
       for (int i = 0; i < k; ++i) {
         const Vec3 w = sample_cosine_hemisphere(n, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x9e3779b9u));
-        if (auto l = secondary(origin, w, seed + static_cast<std::uint32_t>(i))) {
+        if (auto l = secondary(origin, w, seed + static_cast<std::uint32_t>(i), depth)) {
           correction += residual(w) - *l;
         }
       }
-      return dm - scale(correction, 1.0 / k);
+      return non_negative(dm - scale(correction, 1.0 / k));
     }
     if (depth == 0 && settings_.bent_normals) {
+      const int k = settings_.secondary_samples;
       Vec3 sum(0, 0, 0);
       int open = 0;
       for (int i = 0; i < k; ++i) {
@@ -348,10 +350,10 @@ class Shader {
   // A mirror's light along r (normal n): the traced ray's hit with secondary rays, else the
   // input map (its mean over the reflected footprint fp, whose long side lies in the plane of
   // n and r).
-  Rgb mirror_light(const Vec3& origin, const Vec3& n, const Vec3& r, bool bounce, std::uint32_t seed,
-                   const ReflectedFootprint& fp, bool* refine) const {
+  Rgb mirror_light(const Vec3& origin, const Vec3& n, const Vec3& r, bool bounce, int depth,
+                   std::uint32_t seed, const ReflectedFootprint& fp, bool* refine) const {
     std::optional<Rgb> l;
-    if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu);
+    if (bounce) l = secondary(origin, r, seed ^ 0x85ebca6bu, depth);
     if (l) return *l;
     if (!(fp.across > 0)) return background(r);
     Vec3 along = n - r * n.dot(r);
@@ -365,6 +367,15 @@ class Shader {
 
   static constexpr double kRefineShare = 0.25;
 
+  // A control variate's estimate (the map's light less the blocked directions' map light,
+  // plus what the traced rays brought back) is unbiased but can fall below 0 when a few rays
+  // take out a bright direction the map spreads (one ray a lobe past the first bounce did:
+  // a black pixel on the mirror). Light is not negative: the estimate is clamped at 0, a bias
+  // only where it would have been negative.
+  static Rgb non_negative(const Rgb& c) {
+    return Rgb(std::max(c.x, 0.0f), std::max(c.y, 0.0f), std::max(c.z, 0.0f));
+  }
+
   // The i-th direction uniform in the sun's cone (pdf 1 / (2pi extent)).
   Vec3 sun_sample(int i, std::uint32_t seed) const {
     return sample_uniform_cone(sun_.direction, sun_.extent, sobol_2d(static_cast<std::uint32_t>(i), seed ^ 0x27d4eb2fu));
@@ -376,14 +387,20 @@ class Shader {
     return y > settings_.specular_clamp ? scale(s, settings_.specular_clamp / y) : s;
   }
 
-  // The radiance a secondary ray from `origin` along w brings back if it hits an object
-  // (shaded without further bounces), or nothing if it escapes.
-  std::optional<Rgb> secondary(const Vec3& origin, const Vec3& w, std::uint32_t seed) const {
+  // The radiance a secondary ray from `origin` (a hit at `depth`) along w brings back if it
+  // hits an object (shaded at depth + 1), or nothing if it escapes.
+  std::optional<Rgb> secondary(const Vec3& origin, const Vec3& w, std::uint32_t seed, int depth) const {
     SurfaceHit h;
     int obj = -1;
     if (!scene_.intersect(Ray{origin, w}, 0, kInf, &h, &obj)) return std::nullopt;
-    return shade(origin + w * h.t, h, w, scene_.objects[obj].material, 1, seed);
+    return shade(origin + w * h.t, h, w, scene_.objects[obj].material, depth + 1, seed);
   }
+
+  // Whether a hit at `depth` traces its lobes' blocked directions (secondary_rays), and with
+  // how many rays: the settings' count at the camera's hit, one further on (a path: the
+  // pixel's many samples average it), so the cost grows with depth, not as its power.
+  bool bounces(int depth) const { return settings_.secondary_rays && depth < settings_.secondary_depth; }
+  int bounce_samples(int depth) const { return depth == 0 ? settings_.secondary_samples : 1; }
 
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 

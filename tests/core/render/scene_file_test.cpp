@@ -83,6 +83,8 @@ TEST(SceneFile, ErrorsNameTheKey) {
   EXPECT_NE(error_of(R"({"materials": {"a": {"mix": 2}}})").find("mix must be in [0, 1]"), std::string::npos);
   EXPECT_NE(error_of(R"({"materials": {"a": {"exponent": "shiny"}}})").find("\"mirror\""), std::string::npos);
   EXPECT_NE(error_of(R"({"render": {"samples": 0}})").find("samples"), std::string::npos);
+  EXPECT_NE(error_of(R"({"render": {"secondary_depth": 0}})").find("secondary_depth must be in [1, 4]"), std::string::npos);
+  EXPECT_NE(error_of(R"({"render": {"secondary_depth": 5}})").find("secondary_depth must be in [1, 4]"), std::string::npos);
   EXPECT_NE(error_of(R"({"render": {"tonemap": "filmic"}})").find("unknown tonemap"), std::string::npos);
   EXPECT_NE(error_of(R"({"camera": {"position": [0, 0, 1e999]}})").find("JSON"), std::string::npos);
   EXPECT_NE(error_of(R"({"camera": {"position": [0,0,0], "look_at": [0,0,5]}})").find("parallel"), std::string::npos);

@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "ibl/env_sampler.h"
 #include "ibl/equirect.h"
@@ -245,6 +247,84 @@ TEST(Tracer, ConvexSceneMatchesABruteForcePathTracedReference) {
               "reference; secondary rays: mean |render - reference| %.4f%%\n",
               100 * sum_abs / sum_ref, 100 * worst, 100 * sum_below / sum_ref, 100 * sum_abs2 / sum_ref);
   RecordProperty("worst_relative_difference", std::to_string(worst));
+}
+
+// Two mirror spheres side by side: a pixel's light is specular^h times the map along the
+// path's last direction, where h is the number of mirror hits, followed here by its own
+// ray-sphere chain. With secondary_depth d the tracer traces d bounces after the camera's hit
+// and takes the map after the last, so it is exact (to float) on every path of at most d + 1
+// hits and off on some longer ones: the depth is really followed, and only as far as asked.
+TEST(Tracer, SecondaryDepthFollowsMirrorChainsExactlyThatFar) {
+  EnvMap map(64, 32);
+  Pcg32 rng(11);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) map.set(x, y, Rgb(rng.next_float(), rng.next_float(), rng.next_float()));
+  Material m;
+  m.specular = Rgb(0.9f, 0.8f, 0.7f);
+  m.exponent = std::numeric_limits<double>::infinity();
+  m.mix = 1;
+  const int size = 48;
+  Scene s = sphere_scene(m, size);
+  const Sphere balls[2] = {{Vec3(-1.05, 0, 0), 1.0}, {Vec3(1.05, 0, 0), 1.0}};
+  s.objects.clear();
+  for (int i = 0; i < 2; ++i) s.objects.push_back({"ball" + std::to_string(i), std::make_shared<SphereShape>(balls[i]), 0});
+  s.camera.position = Vec3(0, -6, 0.3);
+  s.camera.vertical_fov = 0.5;
+  s.environment.split_sun = false;
+  s.render.footprints = false;
+  s.render.secondary_rays = true;
+  s.render.secondary_samples = 1;
+  const Lighting light = prepare_lighting(map, s);
+  // The chain: the hit count and the last direction, by the quadratic of each sphere.
+  auto chain = [&](Vec3 o, Vec3 d, Vec3* last) {
+    int hits = 0;
+    int from = -1;
+    for (; hits < 16; ++hits) {
+      double best = 1e30;
+      int hit = -1;
+      for (int i = 0; i < 2; ++i) {
+        if (i == from) continue;  // a convex mirror's reflection never meets itself again
+        const Vec3 oc = o - balls[i].center;
+        const double b = oc.dot(d), c = oc.dot(oc) - 1.0, disc = b * b - c;
+        if (disc < 0) continue;
+        const double t = -b - std::sqrt(disc);
+        if (t > 1e-9 && t < best) { best = t; hit = i; }
+      }
+      if (hit < 0) break;
+      o = o + d * best;
+      const Vec3 n = (o - balls[hit].center).normalized();
+      d = (d - n * (2 * d.dot(n))).normalized();
+      from = hit;
+    }
+    *last = d;
+    return hits;
+  };
+  for (int depth = 1; depth <= 3; ++depth) {
+    s.render.secondary_depth = depth;
+    const RenderResult r = render(s, light);
+    int exact = 0, longer_off = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const Vec3 d0 = camera_ray(catcher_camera(s.camera), x + 0.5, y + 0.5).normalized();
+        Vec3 last;
+        const int h = chain(s.camera.position, d0, &last);
+        if (h == 0) continue;
+        Rgb want = map.lookup(last);
+        for (int k = 0; k < h; ++k) want = Rgb(want.x * m.specular.x, want.y * m.specular.y, want.z * m.specular.z);
+        const Rgb got = r.linear[static_cast<std::size_t>(y) * size + x];
+        const double diff = std::max({std::abs(got.x - want.x), std::abs(got.y - want.y), std::abs(got.z - want.z)});
+        if (h <= depth + 1) {
+          EXPECT_LT(diff, 2e-5) << "depth " << depth << ", pixel " << x << "," << y << ", " << h << " hits";
+          ++exact;
+        } else if (diff > 1e-3) {
+          ++longer_off;
+        }
+      }
+    EXPECT_GT(exact, 200) << "depth " << depth;
+    if (depth < 3) {
+      EXPECT_GT(longer_off, 0) << "depth " << depth << ": no longer path to tell it by";
+    }
+  }
 }
 
 TEST(Tracer, SecondaryRaysChangeNothingWhereNothingIsBlocked) {
