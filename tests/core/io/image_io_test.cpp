@@ -663,13 +663,10 @@ TEST(LoadCorpus, ExrDataWindowOverTheBudgetRefusedBeforeOpening) {
     EXPECT_NE(std::string(e.what()).find("its header declares 117440528x1, over the pixel budget"),
               std::string::npos) << e.what();
   }
-  // Within a larger budget the header passes the walk; OpenEXR's reader then fails to
-  // allocate its buffers (std::bad_alloc, which escaped as an internal error), or finds the
-  // pixels missing: either way an ibl::Error naming the file. Not under AddressSanitizer,
-  // whose allocator aborts on the reader's request (360 GB) instead of throwing.
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "AddressSanitizer aborts on OpenEXR's 360 GB request instead of throwing bad_alloc";
-#endif
+  // Within a larger budget the header passes the walk; the reader then finds that the
+  // file cannot hold the uncompressed pixels its header declares (io/exr_file.cpp) and
+  // refuses it before anything is allocated: an ibl::Error naming the file, under
+  // AddressSanitizer too (whose allocator used to abort on OpenEXR's 360 GB request).
   ibl::LoadOptions big;
   big.max_pixels = std::int64_t{1} << 28;
   big.any_aspect = true;
@@ -677,8 +674,9 @@ TEST(LoadCorpus, ExrDataWindowOverTheBudgetRefusedBeforeOpening) {
     ibl::load_envmap(path, big);
     ADD_FAILURE() << "loaded";
   } catch (const ibl::Error& e) {
-    EXPECT_TRUE(e.code() == ibl::ErrorCode::kTooLarge || e.code() == ibl::ErrorCode::kTruncated) << e.what();
+    EXPECT_EQ(e.code(), ibl::ErrorCode::kTruncated) << e.what();
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("uncompressed pixels take"), std::string::npos) << e.what();
   }
 }
 
