@@ -9,8 +9,10 @@ endif()
 # The C ABI harness uses the real libibl_c.so of plugin/, version script and all. It is linked
 # there with --no-undefined, but with clang the sanitizer runtime lives in the executable
 # only (libFuzzer's static one), so the library's references to it stay undefined until it is
-# loaded: the later -z undefs lifts that for this build alone.
+# loaded: the later -z undefs lifts that for this build alone. The same holds for the
+# OpenImageIO module the core dlopens (core/src/io/oiio_module.h).
 target_link_options(ibl_c PRIVATE "LINKER:-z,undefs")
+target_link_options(ibl_oiio PRIVATE "LINKER:-z,undefs")
 
 # One executable per harness: fuzz_<name> from <name>.cpp.
 function(ibl_fuzzer name)
