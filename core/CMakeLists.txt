@@ -77,7 +77,8 @@ set_target_properties(ibl_oiio PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 target_link_options(ibl_oiio PRIVATE "LINKER:--no-undefined")
 add_dependencies(ibl_core ibl_oiio)
-target_compile_definitions(ibl_core PRIVATE IBL_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:ibl_oiio>")
+target_compile_definitions(ibl_core PRIVATE IBL_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:ibl_oiio>"
+                                            IBL_BUILD_TREE="${CMAKE_BINARY_DIR}")
 target_compile_definitions(ibl_core PUBLIC IBL_VERSION_STRING="${PROJECT_VERSION}")
 
 # The internal headers, for the unit tests and the benchmarks of internals only.

@@ -12,12 +12,14 @@ and arguments) and measures against the reference, on interior pixels (masks fro
 geometry, eroded by one pixel):
   sphere_mean_rel_error   mean |L - L_ref| / L_ref of luminance over the five spheres' pixels
   diffuse_sphere_error    the same over the diffuse sphere, mirror_sphere_error the mirror
+  satin/glossy/polished_sphere_error  the same over the Phong 8, 32 and 256 spheres (last
+                          columns, so that readers of the first ones are unchanged)
   floor_ratio_error       mean |ratio - ratio_ref| over the floor within 1.5 m of a sphere;
                           Cycles' ratio is its Shadow Catcher pass, the reference's is its
                           render over the empty scene's (the background)
 `seconds` is Cycles' own render time (scene sync, the world's importance map and the
 samples; not Blender's start-up); total_seconds the Blender process. The tracer's rows
-(renderer ibl) are `ibl render` runs of the same scene at 1, 4, 16 samples and 4 with secondary
+(renderer ibl) are `ibl render` runs of the same scene at 1, 4, 16 samples and 4 and 16 with secondary
 rays, timed as the whole process (map load, sun split, prefiltering, render). The reference keeps the scene's floor occlusion_distance of 2 m;
 Cycles has no such cut-off and its catcher adds the light the spheres reflect onto the floor
 (ratio above the reference's near the spheres): its floor error has a floor of its own.
@@ -46,7 +48,8 @@ def measure(img, ratio, ref, ref_ratio, masks):
     for n in SPHERES:
         spheres |= masks[n]
     floor = float(np.mean(np.abs(ratio[masks["floor"]] - ref_ratio[masks["floor"]])))
-    return pix(spheres), pix(masks["diffuse"]), pix(masks["mirror"]), floor
+    return (pix(spheres), pix(masks["diffuse"]), pix(masks["mirror"]), floor,
+            pix(masks["satin"]), pix(masks["glossy"]), pix(masks["polished"]))
 
 
 def main():
@@ -79,7 +82,7 @@ def main():
         ref = cc.rgb_of(cc.read_exr(ref_path))
         ref_ratio = ref / np.maximum(background, 1e-30)
         masks = cc.region_masks(scene)
-        for spp, secondary in ((1, False), (4, False), (16, False), (4, True)):
+        for spp, secondary in ((1, False), (4, False), (16, False), (4, True), (16, True)):
             label = f"{spp} samples" + (" + secondary rays" if secondary else "")
             path = os.path.join(work, f"{name}_ours_{spp}{'_secondary' if secondary else ''}.json")
             cc.make_scene(args.examples, map_path, WIDTH, HEIGHT, path, samples=spp, secondary=secondary)
@@ -103,7 +106,8 @@ def main():
     with open(args.out, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["map", "renderer", "setting", "seconds", "total_seconds", "sphere_mean_rel_error",
-                    "diffuse_sphere_error", "mirror_sphere_error", "floor_ratio_error"])
+                    "diffuse_sphere_error", "mirror_sphere_error", "floor_ratio_error",
+                    "satin_sphere_error", "glossy_sphere_error", "polished_sphere_error"])
         for r in rows:
             w.writerow(r[:3] + [f"{r[3]:.3f}", f"{r[4]:.3f}"] + [f"{x:.6f}" for x in r[5:]])
     print(f"wrote {args.out}")

@@ -5,8 +5,9 @@
 
 Both CSVs hold rows measured the same way (scripts/bench_cycles.py, scripts/bench_povray.py):
 320x180, the error against the brute-force path-traced reference of ibl_bench_render, per
-region. One row of panels per region (the diffuse sphere, the mirror sphere), one column per
-map; a missing CSV (or a region it does not have) is left out.
+region. One row of panels per region (all five spheres, then each: diffuse, Phong 8, 32, 256,
+mirror), one column per map; a missing CSV (or a region it does not have: POV-Ray's has the
+diffuse and mirror spheres only) is left out.
 """
 import csv
 import os
@@ -20,7 +21,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 STYLE = {"ibl": ("tab:red", "o", "ours (ibl render)"), "cycles": ("tab:blue", "s", "Cycles"),
          "povray": ("tab:green", "^", "POV-Ray radiosity")}
-REGIONS = [("diffuse_sphere_error", "diffuse sphere"), ("mirror_sphere_error", "mirror sphere")]
+REGIONS = [("sphere_mean_rel_error", "all five spheres"), ("diffuse_sphere_error", "diffuse sphere"),
+           ("satin_sphere_error", "Phong 8 sphere"), ("glossy_sphere_error", "Phong 32 sphere"),
+           ("polished_sphere_error", "Phong 256 sphere"), ("mirror_sphere_error", "mirror sphere")]
 
 
 def rows(paths):

@@ -11,6 +11,7 @@ import json
 import os
 import shutil
 import sys
+import tempfile
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
@@ -122,6 +123,29 @@ def main():
     if hasattr(os, "mkfifo"):
         os.mkfifo(fifo)
         check_run(args.ibl, ["info", fifo], fifo, 1, "not a regular file", fail, "a FIFO")
+
+    # OpenImageIO's module (core/src/io/oiio_module.h), loaded for the Radiance file alone.
+    hdr = os.path.join(args.data, "rgbe.hdr")
+    wrong = os.path.join(args.scratch, "no_such_module.so")
+    rc, out, err, problem = run_ibl(args.ibl, ["info", hdr], env={"IBL_OIIO_MODULE": wrong})
+    fail.check(problem is None and rc == 1 and hdr in err and wrong in err and "IBL_OIIO_MODULE" in err,
+               f"rgbe.hdr with IBL_OIIO_MODULE={wrong}: exit {rc}, {problem}: {err[:300]!r}")
+    rc, out, err, problem = run_ibl(args.ibl, ["info", os.path.join(args.data, "rgb_float.exr")],
+                                    env={"IBL_OIIO_MODULE": wrong})
+    fail.check(problem is None and rc == 0, f"an EXR needs no module: exit {rc}, {problem}: {err[:300]!r}")
+    # A copy of the program outside the build tree, with no module beside it, does not fall
+    # back to the build's (nor to anything in the folder it is run from).
+    alone = tempfile.mkdtemp(prefix="ibl_alone_")  # the scratch folder is inside the build tree
+    shutil.copy2(args.ibl, os.path.join(alone, "ibl"))
+    rc, out, err, problem = run_ibl(os.path.join(alone, "ibl"), ["info", hdr])
+    fail.check(problem is None and rc == 1 and os.path.join(alone, "libibl_oiio.so") in err,
+               f"a copy outside the build tree: exit {rc}, {problem}: {err[:300]!r}")
+    module = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(args.ibl))), "core", "libibl_oiio.so")
+    if os.path.exists(module):
+        shutil.copy2(module, os.path.join(alone, "libibl_oiio.so"))
+        rc, out, err, problem = run_ibl(os.path.join(alone, "ibl"), ["info", hdr])
+        fail.check(problem is None and rc == 0, f"the copy with its module beside it: exit {rc}, {problem}: {err[:300]!r}")
+    shutil.rmtree(alone)
     return fail.finish("ibl info on the corpus")
 
 

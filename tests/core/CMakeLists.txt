@@ -22,7 +22,7 @@ set(CORE_DATA_TEST_SOURCES prefilter/prefilter_data_test.cpp render/stability_da
 
 add_executable(core_tests ${CORE_TEST_SOURCES})
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(core_tests PRIVATE ibl_core_internal GTest::gtest_main OpenImageIO::OpenImageIO)
+target_link_libraries(core_tests PRIVATE ibl_core_internal GTest::gtest_main OpenImageIO::OpenImageIO OpenEXR::OpenEXR)
 target_compile_definitions(core_tests PRIVATE
   IBL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   IBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"

@@ -16,6 +16,7 @@
 #include <half.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -54,17 +55,47 @@ const char* pixel_type_name(Imf::PixelType t) {
   }
 }
 
-// Which of the file's channels become R, G, B (or the one grey channel): see exr_file.h.
+std::string lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// Which of the file's channels become R, G, B (or the one grey channel), in OpenImageIO's
+// order (exr_file.h): names split at their last '.' into a layer and a suffix; layers in
+// name order, the unnamed one first; within a layer R, G, B, then A (or "alpha"), then the
+// rest by name, the suffixes matched without case. The first A is alpha and is skipped.
+// So "diffuse.R/G/B" is R, G, B (not the alphabetical B, G, R) and Blender's
+// "ViewLayer.Combined.R/G/B/A" drops its A.
 std::vector<std::string> colour_channels(const Imf::ChannelList& channels) {
-  std::vector<std::string> names;
-  for (auto it = channels.begin(); it != channels.end(); ++it) names.emplace_back(it.name());
-  auto has = [&](const char* n) { return channels.findChannel(n) != nullptr; };
-  if (has("R") && has("G") && has("B")) return {"R", "G", "B"};
-  std::vector<std::string> colour;
-  for (const std::string& n : names) {
-    if (n != "A") colour.push_back(n);
+  struct Named {
+    std::string layer, suffix, name;
+    int rank;  // 0-2 R, G, B; 3 alpha; 4 anything else
+  };
+  std::vector<Named> all;
+  for (auto it = channels.begin(); it != channels.end(); ++it) {
+    const std::string name = it.name();
+    const std::size_t dot = name.rfind('.');
+    Named n{dot == std::string::npos ? "" : name.substr(0, dot),
+            dot == std::string::npos ? name : name.substr(dot + 1), name, 4};
+    const std::string l = lower(n.suffix);
+    n.rank = l == "r" ? 0 : l == "g" ? 1 : l == "b" ? 2 : (l == "a" || l == "alpha") ? 3 : 4;
+    all.push_back(std::move(n));
   }
-  if (colour.empty() && !names.empty()) colour.push_back(names.front());
+  std::stable_sort(all.begin(), all.end(), [](const Named& a, const Named& b) {
+    if (a.layer != b.layer) return a.layer < b.layer;
+    if (a.rank != b.rank) return a.rank < b.rank;
+    return a.suffix < b.suffix;
+  });
+  std::vector<std::string> colour;
+  bool alpha_seen = false;
+  for (const Named& n : all) {
+    if (n.rank == 3 && !alpha_seen) {
+      alpha_seen = true;
+      continue;
+    }
+    colour.push_back(n.name);
+  }
+  if (colour.empty() && !all.empty()) colour.push_back(all.front().name);  // a lone alpha, as grey
   colour.resize(colour.size() >= 3 ? 3 : std::min<std::size_t>(colour.size(), 1));
   return colour;
 }
@@ -111,6 +142,9 @@ void use_cores() {
   });
 }
 
+// write_exr's body, which may throw std::bad_alloc (the half copy, OpenEXR's line buffers).
+void write_exr_unchecked(AtomicFile& file, const EnvMap& map, bool half, const std::string& layout);
+
 }  // namespace
 
 EnvMap read_exr(const std::string& path, const LoadOptions& options, LoadReport& report, int* used) {
@@ -149,6 +183,16 @@ EnvMap read_exr(const std::string& path, const LoadOptions& options, LoadReport&
   }
   const std::vector<std::string> colour = colour_channels(channels);
   report.pixel_type = pixel_type_name(channels.findChannel(colour.front())->type);
+  // A subsampled colour channel (luminance-chroma files' RY, BY; any x/y sampling above 1)
+  // has fewer samples than the map has texels; OpenImageIO refused these too.
+  for (const std::string& name : colour) {
+    const Imf::Channel* ch = channels.findChannel(name);
+    if (ch->xSampling != 1 || ch->ySampling != 1) {
+      throw Error(ErrorCode::kNotAnImage,
+                  quoted(path) + ": channel '" + name + "' is subsampled (" + std::to_string(ch->xSampling) +
+                      " x " + std::to_string(ch->ySampling) + "); subsampled colour channels are not supported");
+    }
+  }
   if (const auto* layout = header.findTypedAttribute<Imf::StringAttribute>("ibl:layout")) {
     report.layout = layout->value();
   }
@@ -220,6 +264,16 @@ EnvMap read_exr(const std::string& path, const LoadOptions& options, LoadReport&
 }
 
 void write_exr(AtomicFile& file, const EnvMap& map, bool half, const std::string& layout) {
+  try {
+    write_exr_unchecked(file, map, half, layout);
+  } catch (const std::bad_alloc&) {
+    file.fail("not enough memory to write the map");
+  }
+}
+
+namespace {
+
+void write_exr_unchecked(AtomicFile& file, const EnvMap& map, bool half, const std::string& layout) {
   use_cores();
   const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
   Imf::Header header(map.width(), map.height());
@@ -258,5 +312,7 @@ void write_exr(AtomicFile& file, const EnvMap& map, bool half, const std::string
   if (!stream.failure().empty()) file.fail("writing failed (" + stream.failure() + ")");
   file.close_temporary();
 }
+
+}  // namespace
 
 }  // namespace ibl

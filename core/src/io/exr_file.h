@@ -7,9 +7,12 @@
 // in, EXR maps and a PNG out) never loads OpenImageIO.
 //
 // The reading follows what OpenImageIO's EXR reader gave before, so the loader's rules are
-// unchanged: the channels R, G, B if the file has them, else the channels other than A in the
-// file's order (the first three as RGB, or the first as grey; a lone A is read as grey);
-// "ibl:layout" is reported; half, float and uint channels are read as float.
+// unchanged: the channels other than the alpha, in the order OpenImageIO gave them (layer by
+// layer, the unnamed one first, R, G, B, A first in each: exr_file.cpp), the first three as
+// RGB or the first as grey; a lone A is read as grey; "ibl:layout" is reported; half, float and uint channels are read as float. Two differences,
+// both deliberate: uint values are read as they are (OpenImageIO scaled them to [0, 1] as if
+// they were display codes; EXR data is scene-linear), and a subsampled channel that is not
+// read (a 2 x 2 Z beside full RGB) no longer makes the file unreadable.
 #pragma once
 
 #include <string>

@@ -56,9 +56,9 @@ const IblOiioApi* ibl_oiio_api(void);
 
 namespace ibl {
 
-// The loaded module's table. Looked for, in order: $IBL_OIIO_MODULE; libibl_oiio.so beside
-// the binary this code is linked into (the CLI, libibl_c.so in the addon's lib/); the path
-// it was built at. Loaded once, thread-safely. Throws Error(kInternal) naming every place
+// The loaded module's table. Looked for at $IBL_OIIO_MODULE alone if set; else libibl_oiio.so
+// beside the binary this code is linked into (the CLI, libibl_c.so in the addon's lib/), then,
+// for binaries inside the build tree, the path it was built at. Loaded once, thread-safely. Throws Error(kInternal) naming every place
 // looked and dlerror's reason, with `why` (the file that needed it) first.
 const IblOiioApi& oiio_module(const std::string& why);
 

@@ -1,5 +1,6 @@
 // Finding and loading libibl_oiio.so (oiio_module.h).
 #include <dlfcn.h>
+#include <link.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -16,12 +17,25 @@ namespace {
 
 constexpr const char* kModuleName = "libibl_oiio.so";
 
-// The folder of the binary (executable or shared library) this function is linked into.
+// The folder of the binary (executable or shared library) this function is linked into, as an
+// absolute path, or "" if it cannot be told. dladdr names a shared library by its path but
+// the main program by its argv[0] ("ibl" when run through PATH: relative to wherever the
+// user stands), so the main program is /proc/self/exe.
 std::string own_folder() {
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&own_folder), &info) == 0 || !info.dli_fname) return {};
+  link_map* map = nullptr;
+  if (dladdr1(reinterpret_cast<void*>(&own_folder), &info, reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) == 0) {
+    return {};
+  }
+  std::string file = (map && map->l_name && map->l_name[0] != '\0') ? map->l_name : "";
+  if (file.empty()) {
+    std::error_code ec;
+    file = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    if (ec) return {};
+  }
+  if (file.empty() || file[0] != '/') return {};
   std::error_code ec;
-  const std::filesystem::path p = std::filesystem::weakly_canonical(info.dli_fname, ec);
+  const std::filesystem::path p = std::filesystem::weakly_canonical(file, ec);
   return ec ? std::string() : p.parent_path().string();
 }
 
@@ -32,12 +46,21 @@ struct Loaded {
 
 Loaded load() {
   std::vector<std::string> candidates;
-  if (const char* env = std::getenv("IBL_OIIO_MODULE"); env && *env) candidates.emplace_back(env);
   const std::string folder = own_folder();
-  if (!folder.empty()) candidates.push_back(folder + "/" + kModuleName);
-#ifdef IBL_OIIO_MODULE_BUILD_PATH
-  candidates.emplace_back(IBL_OIIO_MODULE_BUILD_PATH);
+  if (const char* env = std::getenv("IBL_OIIO_MODULE"); env && *env) {
+    candidates.emplace_back(env);  // the user's choice, alone: a wrong path is an error, not skipped
+  } else {
+    if (!folder.empty()) candidates.push_back(folder + "/" + kModuleName);
+#if defined(IBL_OIIO_MODULE_BUILD_PATH) && defined(IBL_BUILD_TREE)
+    // The build path only for binaries of that build tree (the tests, whose executables sit in
+    // other folders than the module): a copy installed elsewhere never loads from it.
+    std::error_code ec;
+    const std::string tree = std::filesystem::weakly_canonical(IBL_BUILD_TREE, ec).string();
+    if (folder.size() > tree.size() && folder.compare(0, tree.size(), tree) == 0 && folder[tree.size()] == '/') {
+      candidates.emplace_back(IBL_OIIO_MODULE_BUILD_PATH);
+    }
 #endif
+  }
   Loaded result;
   for (const std::string& path : candidates) {
     std::error_code ec;

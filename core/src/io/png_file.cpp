@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <new>
 #include <string>
 
 #include "ibl/atomic_file.h"
@@ -24,7 +25,7 @@ void chunk(std::vector<std::uint8_t>& out, const char type[4], const std::uint8_
   out.insert(out.end(), type, type + 4);
   if (n > 0) out.insert(out.end(), data, data + n);
   uLong crc = crc32(0L, Z_NULL, 0);
-  crc = crc32(crc, out.data() + start, static_cast<uInt>(out.size() - start));
+  crc = crc32_z(crc, out.data() + start, out.size() - start);
   put32(out, static_cast<std::uint32_t>(crc));
 }
 
@@ -75,9 +76,9 @@ std::vector<std::uint8_t> encode_png(int width, int height, const std::uint8_t* 
   }
   uLongf zsize = compressBound(static_cast<uLong>(filtered.size()));
   std::vector<std::uint8_t> z(zsize);
-  if (compress2(z.data(), &zsize, filtered.data(), static_cast<uLong>(filtered.size()), 6) != Z_OK) {
-    throw Error(ErrorCode::kInternal, "PNG: zlib could not compress the picture");
-  }
+  const int zr = compress2(z.data(), &zsize, filtered.data(), static_cast<uLong>(filtered.size()), 6);
+  if (zr == Z_MEM_ERROR) throw std::bad_alloc();
+  if (zr != Z_OK) throw Error(ErrorCode::kInternal, "zlib could not compress the picture (error " + std::to_string(zr) + ")");
   z.resize(zsize);
 
   std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -90,13 +91,25 @@ std::vector<std::uint8_t> encode_png(int width, int height, const std::uint8_t* 
   // sRGB, rendering intent 0 (perceptual): the bytes are sRGB-encoded (spec 11.3.3.5).
   const std::uint8_t intent = 0;
   chunk(out, "sRGB", &intent, 1);
-  chunk(out, "IDAT", z.data(), z.size());
+  // IDAT in pieces: a chunk's length is at most 2^31 - 1 (spec 5.3), which a large noisy
+  // picture's stream passes; decoders join consecutive IDAT chunks (spec 5.6).
+  constexpr std::size_t kPiece = std::size_t{1} << 20;
+  for (std::size_t at = 0; at < z.size(); at += kPiece) {
+    chunk(out, "IDAT", z.data() + at, std::min(kPiece, z.size() - at));
+  }
   chunk(out, "IEND", nullptr, 0);
   return out;
 }
 
 void write_png_file(AtomicFile& file, int width, int height, const std::uint8_t* rgb) {
-  const std::vector<std::uint8_t> bytes = encode_png(width, height, rgb);
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = encode_png(width, height, rgb);
+  } catch (const std::bad_alloc&) {
+    file.fail("not enough memory to encode the picture");
+  } catch (const Error& e) {
+    file.fail(e.what());
+  }
   file.write(bytes.data(), bytes.size());
   file.close_temporary();
 }

@@ -18,7 +18,8 @@ class AtomicFile;
 // whose output has the smallest sum of absolute values, the usual heuristic (spec 12.8).
 std::vector<std::uint8_t> encode_png(int width, int height, const std::uint8_t* rgb);
 
-// encode_png into `file`'s temporary, closed; throws kWriteFailed naming the destination.
+// encode_png into `file`'s temporary, closed; throws kWriteFailed naming the destination
+// (also when memory runs out: encoding holds the filtered rows and the deflated stream).
 void write_png_file(AtomicFile& file, int width, int height, const std::uint8_t* rgb);
 
 }  // namespace ibl

@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
 #include <OpenImageIO/imageio.h>
 
 #include "ibl/error.h"
@@ -742,5 +746,64 @@ TEST(LoadExr, CompressedFileCutShortIsTruncated) {
     const std::string cut = (dir / ("cut" + std::to_string(static_cast<int>(keep * 100)) + ".exr")).string();
     std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(static_cast<double>(bytes.size()) * keep));
     expect_load_error(cut, ibl::ErrorCode::kTruncated);
+  }
+}
+
+TEST(LoadExr, LayeredChannelsComeInOpenImageIOsOrder) {
+  // OpenEXR stores channel names sorted (B before G before R); layers are read R, G, B,
+  // A first, the first alpha dropped: Blender's multilayer "ViewLayer.Combined.*" gives its
+  // colour, not its alpha as red.
+  const fs::path dir = output_folder();
+  const std::vector<float> rgb = base_pixels();
+  {
+    const std::string path = (dir / "layer.exr").string();
+    OIIO::ImageSpec spec(kW, kH, 3, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"diffuse.R", "diffuse.G", "diffuse.B"};
+    write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, rgb.data());
+    expect_base_values(ibl::load_envmap(path).map, kW, kH);
+  }
+  {
+    const std::string path = (dir / "blender.exr").string();
+    OIIO::ImageSpec spec(kW, kH, 5, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"ViewLayer.Combined.R", "ViewLayer.Combined.G", "ViewLayer.Combined.B",
+                         "ViewLayer.Combined.A", "ViewLayer.Depth.Z"};
+    spec.alpha_channel = 3;
+    std::vector<float> px(static_cast<std::size_t>(kW) * kH * 5);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kW) * kH; ++i) {
+      for (int c = 0; c < 3; ++c) px[i * 5 + c] = rgb[i * 3 + c];
+      px[i * 5 + 3] = 0.5f;
+      px[i * 5 + 4] = -7.0f;
+    }
+    write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, px.data());
+    const ibl::LoadedMap m = ibl::load_envmap(path);
+    expect_base_values(m.map, kW, kH);
+    EXPECT_EQ(m.report.negative_count, 0);  // the depth's -7 is not read
+  }
+}
+
+TEST(LoadExr, SubsampledColourChannelIsRefusedAsNotAnImage) {
+  // Written by OpenEXR itself (OpenImageIO writes no subsampled channels): R sampled every
+  // second pixel both ways, G and B full.
+  const fs::path dir = output_folder();
+  const std::string path = (dir / "sub.exr").string();
+  Imf::Header header(kW, kH);
+  header.channels().insert("R", Imf::Channel(Imf::FLOAT, 2, 2));
+  header.channels().insert("G", Imf::Channel(Imf::FLOAT));
+  header.channels().insert("B", Imf::Channel(Imf::FLOAT));
+  std::vector<float> full(static_cast<std::size_t>(kW) * kH, 1.0f), half_res(static_cast<std::size_t>(kW / 2) * (kH / 2), 1.0f);
+  Imf::FrameBuffer fb;
+  fb.insert("R", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(half_res.data()), sizeof(float), sizeof(float) * (kW / 2), 2, 2));
+  fb.insert("G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(full.data()), sizeof(float), sizeof(float) * kW));
+  fb.insert("B", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(full.data()), sizeof(float), sizeof(float) * kW));
+  {
+    Imf::OutputFile out(path.c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(kH);
+  }
+  expect_load_error(path, ibl::ErrorCode::kNotAnImage);
+  try {
+    ibl::load_envmap(path);
+  } catch (const ibl::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("channel 'R' is subsampled"), std::string::npos) << e.what();
   }
 }

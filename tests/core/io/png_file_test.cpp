@@ -76,6 +76,23 @@ TEST(PngFile, EveryByteComesBackThroughLibpng) {
   }
 }
 
+TEST(PngFile, LongStreamsAreSplitIntoIdatChunksThatDecodeAsOne) {
+  // Noise does not compress: 800 x 600 x 3 bytes make a stream over the 1 MiB piece.
+  const int w = 800, h = 600;
+  std::mt19937 rng(3);
+  std::vector<std::uint8_t> px(3 * static_cast<std::size_t>(w) * h);
+  for (auto& b : px) b = static_cast<std::uint8_t>(rng() & 255u);
+  const std::vector<std::uint8_t> bytes = ibl::encode_png(w, h, px.data());
+  int idat = 0;
+  for (std::size_t i = 0; i + 4 <= bytes.size(); ++i) idat += bytes[i] == 'I' && bytes[i + 1] == 'D' && bytes[i + 2] == 'A' && bytes[i + 3] == 'T';
+  EXPECT_GE(idat, 2);
+  const fs::path dir = output_folder();
+  const std::string path = (dir / "noise.png").string();
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  int rw = 0, rh = 0;
+  EXPECT_EQ(decode(path, &rw, &rh), px);
+}
+
 TEST(PngFile, FilteringCompressesRampsFarBelowTheirRawSize) {
   // A smooth gradient: Sub/Up/Paeth leave near-constant bytes, which deflate shrinks; with
   // only filter None it would stay a large fraction of the raw 172800 bytes.
