@@ -29,6 +29,23 @@ using test::constant_map;
 using test::pixel_hit;
 using test::sphere_scene;
 
+// A 64 x 32 map of uniform random texels, and a mirror whose colour tells the channels apart.
+EnvMap random_map(std::uint64_t seed) {
+  EnvMap map(64, 32);
+  Pcg32 rng(seed);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) map.set(x, y, Rgb(rng.next_float(), rng.next_float(), rng.next_float()));
+  return map;
+}
+
+Material coloured_mirror() {
+  Material m;
+  m.specular = Rgb(0.9f, 0.8f, 0.7f);
+  m.exponent = std::numeric_limits<double>::infinity();
+  m.mix = 1;
+  return m;
+}
+
 TEST(Tracer, FurnaceEveryMaterialShowsTheBackground) {
   // A constant map L and a white surface: diffuse reflects E/pi = L, a normalised Phong lobe
   // of any exponent reflects L, a mirror reflects L; every mix of them too.
@@ -62,14 +79,8 @@ TEST(Tracer, FurnaceEveryMaterialShowsTheBackground) {
 
 TEST(Tracer, MirrorReflectsTheMapTexelExactly) {
   // A random map: the mirror's pixel is specular * intensity * map(R_z(-rotation) r).
-  EnvMap map(64, 32);
-  Pcg32 rng(7);
-  for (int y = 0; y < 32; ++y)
-    for (int x = 0; x < 64; ++x) map.set(x, y, Rgb(rng.next_float(), rng.next_float(), rng.next_float()));
-  Material m;
-  m.specular = Rgb(0.9f, 0.8f, 0.7f);
-  m.exponent = std::numeric_limits<double>::infinity();
-  m.mix = 1;
+  const EnvMap map = random_map(7);
+  const Material m = coloured_mirror();
   Scene s = sphere_scene(m, 20);
   s.environment.rotation = 0.7;
   s.environment.intensity = 2.0;
@@ -255,14 +266,8 @@ TEST(Tracer, ConvexSceneMatchesABruteForcePathTracedReference) {
 // and takes the map after the last, so it is exact (to float) on every path of at most d + 1
 // hits and off on some longer ones: the depth is really followed, and only as far as asked.
 TEST(Tracer, SecondaryDepthFollowsMirrorChainsExactlyThatFar) {
-  EnvMap map(64, 32);
-  Pcg32 rng(11);
-  for (int y = 0; y < 32; ++y)
-    for (int x = 0; x < 64; ++x) map.set(x, y, Rgb(rng.next_float(), rng.next_float(), rng.next_float()));
-  Material m;
-  m.specular = Rgb(0.9f, 0.8f, 0.7f);
-  m.exponent = std::numeric_limits<double>::infinity();
-  m.mix = 1;
+  const EnvMap map = random_map(11);
+  const Material m = coloured_mirror();
   const int size = 48;
   Scene s = sphere_scene(m, size);
   const Sphere balls[2] = {{Vec3(-1.05, 0, 0), 1.0}, {Vec3(1.05, 0, 0), 1.0}};
