@@ -77,6 +77,16 @@ set_target_properties(ibl_oiio PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 target_link_options(ibl_oiio PRIVATE "LINKER:--no-undefined")
 add_dependencies(ibl_core ibl_oiio)
+# Under the sanitizers, OpenImageIO is also linked at start-up (as before the module), so that
+# its libraries' thread-local storage is static: dlopen'ed, some start threads in their
+# constructors (OpenBLAS, log4cplus, via OpenCV) whose lazily updated TLS vectors
+# LeakSanitizer's exit-time scan read stale and crashed on, now and then ("Tracer caught
+# signal 11", CI, `ibl info rgba8.png`). The module is still dlopen'ed; it finds them loaded.
+# Release builds, which users run and which test the lazy loading, are unchanged.
+if(IBL_SANITIZE)
+  target_link_libraries(ibl_core INTERFACE "-Wl,--push-state,--no-as-needed" OpenImageIO::OpenImageIO
+                        "-Wl,--pop-state")
+endif()
 target_compile_definitions(ibl_core PRIVATE IBL_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:ibl_oiio>"
                                             IBL_BUILD_TREE="${CMAKE_BINARY_DIR}")
 target_compile_definitions(ibl_core PUBLIC IBL_VERSION_STRING="${PROJECT_VERSION}")
